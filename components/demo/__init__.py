@@ -1,0 +1,1 @@
+"""The platform's proof: a mass–spring–damper held at a set point by a PID controller."""

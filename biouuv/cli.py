@@ -1,0 +1,190 @@
+"""``biouuv`` command line: build | validate | info | run (verbs mirror the library, as fmpy's do).
+
+Exit codes: 0 success / all checks pass; 1 a check failed (or an FMU is not clean, for ``validate``);
+2 bad input found before stepping (scenario, FMU, arguments); 3 the simulation failed while stepping
+(partial results kept); 130/143 interrupted by SIGINT/SIGTERM. Problems print one paragraph, no
+traceback unless ``--debug``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+
+EXIT_INTERNAL = 4
+
+
+class UsageError(Exception):
+    """A command-line problem (exit 2)."""
+
+
+def _cmd_build(args: argparse.Namespace) -> int:
+    from biouuv.build import build
+
+    for name, path, rebuilt in build(args.names or None, Path(args.out), force=args.force):
+        print(f"{'built  ' if rebuilt else 'current'} {name:24s} {path}")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from biouuv.validate import validate
+
+    dirty = 0
+    for path in args.fmus:
+        problems, notes = validate(Path(path))
+        status = "clean" if not problems else f"{len(problems)} problem(s)"
+        print(f"{path}: {status}")
+        for problem in problems:
+            print(f"  problem: {problem}")
+        for note in notes:
+            print(f"  note: {note}")
+        dirty += bool(problems)
+    return 1 if dirty else 0
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    from biouuv.cosim.fmu import FmuDescription
+
+    desc = FmuDescription.load(Path(args.fmu))
+    try:
+        md = desc.model
+        print(f"{desc.path}")
+        print(f"  model:       {md.modelName}  (FMI {md.fmiVersion}, co-simulation, {md.generationTool or '?'})")
+        if md.description:
+            print(f"  description: {md.description}")
+        print(
+            f"  state:       get/set {'yes' if desc.can_get_set_state else 'no'}, serialize "
+            f"{'yes' if desc.can_serialize_state else 'no'}; variable step "
+            f"{'yes' if desc.can_handle_variable_step else 'no'}"
+        )
+        if desc.default_step:
+            print(f"  default step: {desc.default_step:g} s")
+        rows = [("name", "causality", "variability", "type", "unit", "start", "depends on / description")]
+        for var in desc.variables.values():
+            if var.causality == "local" and not args.all:
+                continue
+            extra = var.description
+            if var.causality == "output" and var.dependencies is not None:
+                extra = f"[{', '.join(var.dependencies) or 'no input'}] {extra}"
+            start = "" if var.start is None else repr(var.start)
+            rows.append((var.name, var.causality, var.variability, var.fmi_type, var.unit or "", start, extra))
+        widths = [max(len(r[i]) for r in rows) for i in range(6)]
+        for row in rows:
+            print("  " + "  ".join(c.ljust(w) for c, w in zip(row[:6], widths, strict=True)) + "  " + row[6])
+    finally:
+        desc.close()
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from biouuv.cosim.engine import RunOptions, Simulation
+    from biouuv.scenario import load_scenario
+
+    scenario = load_scenario(Path(args.scenario), args.set)
+    options = RunOptions(
+        out_dir=Path(args.out) if args.out else None,
+        fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None,
+        stop=args.stop_time,
+        step=args.step,
+        algorithm=args.algorithm,
+        plot=not args.no_plot,
+        progress=False if args.no_progress else None,
+        build=not args.no_build,
+    )
+    sim = Simulation(scenario, options)
+    plan = sim.prepare()
+    if args.plan:
+        print(plan.describe(sim.base_step))
+        return 0
+    result = sim.run()
+    summary = result.summary
+    out = result.out_dir
+    timing = summary["timing"]
+    print(
+        f"{scenario.name}: {result.status} — {summary['steps']} steps to t = {summary['time_reached']:g} s "
+        f"(init {timing['init_s']:.2f} s, stepping {timing['step_s']:.2f} s)"
+    )
+    for check in result.checks:
+        mark = "PASS" if check.passed else ("FAIL" if check.required else "miss")
+        value = "n/a" if check.value is None else f"{check.value:.4g}"
+        info = "" if check.required else " (reported, not required)"
+        print(f"  {mark}  {check.name}: {check.metric} = {value} (limit {check.limit}){info}")
+    if summary.get("error"):
+        print(f"error: {summary['error']}", file=sys.stderr)
+    print(f"results: {out / 'results.csv'}  summary: {out / 'summary.json'}")
+    return result.exit_code
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="biouuv",
+        description="FMI co-simulation of bio-inspired underwater vehicles (VCUUV tail, NRL pectoral-fin UUV).",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("build", help="build component FMUs from components/ into fmus/")
+    p.add_argument("names", nargs="*", help="component names (default: all)")
+    p.add_argument("--out", default="fmus", help="output folder (default: fmus/)")
+    p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    p.set_defaults(func=_cmd_build)
+
+    p = sub.add_parser("validate", help="check FMU files (ours or third-party); exit 0 only when clean")
+    p.add_argument("fmus", nargs="+", help="FMU files")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("info", help="list an FMU's variables")
+    p.add_argument("fmu")
+    p.add_argument("--all", action="store_true", help="include local variables")
+    p.set_defaults(func=_cmd_info)
+
+    p = sub.add_parser("run", help="run a scenario file")
+    p.add_argument("scenario")
+    p.add_argument("--out", help="results folder (default: results/<scenario name>/)")
+    p.add_argument("--fmu-dir", help="folder of named FMUs (default: the project's fmus/)")
+    p.add_argument("--stop-time", type=float)
+    p.add_argument("--step", type=float, help="base communication step [s]")
+    p.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"))
+    p.add_argument("--set", action="append", default=[], metavar="INSTANCE.VAR=VALUE", help="override a value")
+    p.add_argument("--no-plot", action="store_true")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-build", action="store_true", help="do not rebuild stale component FMUs")
+    p.add_argument("--plan", action="store_true", help="print the coupling plan and exit")
+    p.set_defaults(func=_cmd_run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``biouuv`` console script."""
+    from biouuv.build import BuildError
+    from biouuv.cosim.fmu import FmuError
+    from biouuv.scenario import ScenarioError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (ScenarioError, FmuError, BuildError, UsageError) as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(
+            f"internal error: {type(exc).__name__}: {exc}\n(this is a bug in biouuv; rerun with --debug for the "
+            "traceback and report it)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

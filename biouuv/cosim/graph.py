@@ -1,0 +1,366 @@
+"""The connection graph: resolution and checks of connections, stepping order, algebraic loops, the plan.
+
+Definitions used throughout the master:
+
+- An output has **direct feedthrough** from an input if the FMU's ``ModelStructure/Outputs`` lists the input
+  in the output's ``dependencies`` (a missing attribute means "depends on every input", as FMI 2.0 says).
+- A **real algebraic loop** is a cycle in the variable-level graph: connection edges (output → input) plus
+  feedthrough edges inside each FMU (input → output). Cycles that exist only at the FMU level (A feeds B and
+  B feeds A, but no output depends on the input that closes the cycle) are *false* loops and need no
+  iteration.
+- The **stepping order** (Gauss-Seidel) is a topological order of the FMU-level feedthrough graph
+  (A → B when an output of A feeds an input of B that some output of B depends on), ties broken by the
+  order of the scenario's ``components``; cycles are broken at the first FMU of the cycle in that order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+from biouuv.cosim.fmu import FmuDescription, VariableInfo
+from biouuv.scenario import ConnectionSpec, Scenario, ScenarioError, SignalRef, did_you_mean
+
+SOURCE_CAUSALITIES = ("output", "calculatedParameter", "parameter")
+
+
+@dataclass(frozen=True)
+class Connection:
+    """A resolved connection: value_target = factor · value_source + offset (unit conversion)."""
+
+    source_instance: str
+    source: VariableInfo
+    target_instance: str
+    target: VariableInfo
+    factor: float
+    offset: float
+    line: int
+
+    def __str__(self) -> str:
+        return f"{self.source_instance}.{self.source.name} -> {self.target_instance}.{self.target.name}"
+
+    @property
+    def converts(self) -> bool:
+        return self.factor != 1.0 or self.offset != 0.0
+
+
+@dataclass
+class Plan:
+    """How the master couples the FMUs: order, loops, delays, and each FMU's communication step."""
+
+    algorithm: str
+    order: list[str]
+    loops: list[list[str]]
+    connections: list[Connection]
+    timing: dict[str, str]  # connection text → how its value is sampled
+    delayed: list[str]  # connections that carry a one-step delay
+    steps: dict[str, int]  # instance → communication step as a multiple of the base step
+    cycles_broken: list[list[str]] = field(default_factory=list)
+
+    def describe(self, base_step: float) -> str:
+        """Human-readable coupling plan (``biouuv run --plan``)."""
+        lines = [f"algorithm: {self.algorithm}", f"base step: {base_step:g} s", "stepping order:"]
+        for i, name in enumerate(self.order, 1):
+            k = self.steps.get(name, 1)
+            rate = f"every {k} base steps ({k * base_step:g} s)" if k > 1 else f"every step ({base_step:g} s)"
+            lines.append(f"  {i}. {name}  — {rate}")
+        if self.cycles_broken:
+            for cycle in self.cycles_broken:
+                lines.append(f"  FMU-level cycle {' -> '.join(cycle)} broken at {cycle[0]} (not an algebraic loop)")
+        lines.append("connections:")
+        for conn in self.connections:
+            text = str(conn)
+            conv = f"  [unit {conn.source.unit} → {conn.target.unit}, ×{conn.factor:g}]" if conn.converts else ""
+            mark = "  ONE-STEP DELAY" if text in self.delayed else ""
+            lines.append(f"  {text}: {self.timing[text]}{conv}{mark}")
+        if self.loops:
+            lines.append("real algebraic loops (iterated to tolerance at every communication point):")
+            for loop in self.loops:
+                lines.append("  " + " -> ".join(loop))
+        else:
+            lines.append("real algebraic loops: none")
+        return "\n".join(lines)
+
+
+def _a(word: str) -> str:
+    return ("an " if word[0] in "aeiou" else "a ") + word
+
+
+def _feeds_through(out: VariableInfo, input_name: str) -> bool:
+    return out.dependencies is None or input_name in out.dependencies
+
+
+def _has_feedthrough(out: VariableInfo) -> bool:
+    return out.dependencies is None or len(out.dependencies) > 0
+
+
+def resolve_variable(
+    scenario: Scenario, descriptions: dict[str, FmuDescription], ref: SignalRef, line: int | None, key: str
+) -> VariableInfo:
+    """The variable ``ref`` names, or a ScenarioError with the closest valid name."""
+    desc = descriptions[ref.instance]
+    var = desc.variables.get(ref.variable)
+    if var is None:
+        raise scenario.error(
+            f"component '{ref.instance}' ({desc.path.name}) has no variable '{ref.variable}'"
+            f"{did_you_mean(ref.variable, desc.variables)}",
+            line,
+            key,
+        )
+    return var
+
+
+def unit_conversion(src: VariableInfo, dst: VariableInfo) -> tuple[float, float] | None:
+    """(factor, offset) taking the source's unit to the target's, (1, 0) if either has none, None if
+    the units measure different quantities."""
+    if src.unit_base is None or dst.unit_base is None:
+        return 1.0, 0.0
+    (e_src, f_src, o_src), (e_dst, f_dst, o_dst) = src.unit_base, dst.unit_base
+    if e_src != e_dst:
+        return None
+    # SI = f·v + o on both sides
+    return f_src / f_dst, (o_src - o_dst) / f_dst
+
+
+def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescription]) -> list[Connection]:
+    """Check and resolve every connection of ``scenario`` (causality, type, unit, inputs fed once)."""
+    resolved: list[Connection] = []
+    fed: dict[tuple[str, str], ConnectionSpec] = {}
+    for i, spec in enumerate(scenario.connections):
+        key = f"connections[{i}]"
+        src = resolve_variable(scenario, descriptions, spec.source, spec.line, key)
+        dst = resolve_variable(scenario, descriptions, spec.target, spec.line, key)
+        if src.causality not in SOURCE_CAUSALITIES:
+            hint = " (it is an input: connections run from an output to an input)" if src.causality == "input" else ""
+            raise scenario.error(
+                f"the source {spec.source} is not an output but {_a(src.causality)}{hint}", spec.line, key
+            )
+        if dst.causality != "input":
+            hint = " (connections run from an output to an input)" if dst.causality == "output" else ""
+            raise scenario.error(
+                f"the target {spec.target} is not an input but {_a(dst.causality)}{hint}", spec.line, key
+            )
+        if src.type != dst.type:
+            raise scenario.error(
+                f"type mismatch: {spec.source} is {src.fmi_type}, {spec.target} is {dst.fmi_type}",
+                spec.line,
+                key,
+            )
+        if spec.source.instance == spec.target.instance and _feeds_through(src, dst.name):
+            pass  # a self-loop through feedthrough is an algebraic loop; reported by the plan
+        conversion = unit_conversion(src, dst) if src.type == "Real" else (1.0, 0.0)
+        if conversion is None:
+            raise scenario.error(
+                f"unit mismatch: {spec.source} is in '{src.unit}', {spec.target} is in '{dst.unit}' "
+                "(different quantities; no conversion exists)",
+                spec.line,
+                key,
+            )
+        target_key = (spec.target.instance, dst.name)
+        if target_key in fed:
+            first = fed[target_key]
+            raise scenario.error(
+                f"the input {spec.target} is fed twice: by {first.source} (line {first.line}) and by {spec.source}",
+                spec.line,
+                key,
+            )
+        fed[target_key] = spec
+        resolved.append(Connection(spec.source.instance, src, spec.target.instance, dst, *conversion, spec.line))
+    return resolved
+
+
+def _tarjan(nodes: Sequence[str], edges: dict[str, list[str]]) -> list[list[str]]:
+    """Strongly connected components (iterative Tarjan), each in discovery order."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    on_stack: set[str] = set()
+    stack: list[str] = []
+    result: list[list[str]] = []
+    counter = 0
+    for root in nodes:
+        if root in index:
+            continue
+        work = [(root, iter(edges.get(root, ())))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, it = work[-1]
+            advanced = False
+            for nxt in it:
+                if nxt not in index:
+                    index[nxt] = low[nxt] = counter
+                    counter += 1
+                    stack.append(nxt)
+                    on_stack.add(nxt)
+                    work.append((nxt, iter(edges.get(nxt, ()))))
+                    advanced = True
+                    break
+                if nxt in on_stack:
+                    low[node] = min(low[node], index[nxt])
+            if advanced:
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                component = []
+                while True:
+                    top = stack.pop()
+                    on_stack.discard(top)
+                    component.append(top)
+                    if top == node:
+                        break
+                result.append(component[::-1])
+    return result
+
+
+def algebraic_loops(descriptions: dict[str, FmuDescription], connections: Iterable[Connection]) -> list[list[str]]:
+    """Real algebraic loops: cycles of the variable-level graph, as lists of ``instance.variable``."""
+    edges: dict[str, list[str]] = {}
+    nodes: list[str] = []
+    connected_inputs: dict[str, set[str]] = {}
+    for conn in connections:
+        s = f"{conn.source_instance}.{conn.source.name}"
+        t = f"{conn.target_instance}.{conn.target.name}"
+        edges.setdefault(s, []).append(t)
+        nodes.extend((s, t))
+        connected_inputs.setdefault(conn.target_instance, set()).add(conn.target.name)
+    for inst, inputs in connected_inputs.items():
+        for var in descriptions[inst].variables.values():
+            if var.causality != "output":
+                continue
+            for name in inputs:
+                if _feeds_through(var, name):
+                    edges.setdefault(f"{inst}.{name}", []).append(f"{inst}.{var.name}")
+                    nodes.append(f"{inst}.{var.name}")
+    unique = list(dict.fromkeys(nodes))
+    loops = []
+    for comp in _tarjan(unique, edges):
+        if len(comp) > 1 or comp[0] in edges.get(comp[0], []):
+            loops.append(comp)
+    return loops
+
+
+def stepping_order(
+    instances: Sequence[str], connections: Iterable[Connection], feedthrough: dict[str, set[str] | None]
+) -> tuple[list[str], list[list[str]]]:
+    """Topological order of the FMU-level feedthrough graph (ties and cycles by scenario order).
+
+    ``feedthrough`` maps each instance to the inputs some output depends on (None: all of them).
+    """
+    preds: dict[str, set[str]] = {name: set() for name in instances}
+    for conn in connections:
+        inputs = feedthrough.get(conn.target_instance)
+        if conn.source_instance != conn.target_instance and (inputs is None or conn.target.name in inputs):
+            preds[conn.target_instance].add(conn.source_instance)
+    order: list[str] = []
+    broken: list[list[str]] = []
+    remaining = list(instances)
+    while remaining:
+        alive = set(remaining)
+        ready = [n for n in remaining if not (preds[n] & alive)]
+        if not ready:
+            broken.append(_cycle_from(remaining[0], preds, alive))
+            ready = [remaining[0]]
+        order.append(ready[0])
+        remaining.remove(ready[0])
+    return order, broken
+
+
+def _cycle_from(start: str, preds: dict[str, set[str]], alive: set[str]) -> list[str]:
+    path = [start]
+    node = start
+    while True:
+        candidates = sorted(p for p in preds[node] if p in alive)
+        if not candidates:
+            return path
+        node = candidates[0]
+        if node in path:
+            return path[path.index(node) :][::-1]
+        path.append(node)
+
+
+def feedthrough_inputs(desc: FmuDescription) -> set[str] | None:
+    """Inputs of ``desc`` that some output depends on; None if an output declares no dependencies."""
+    result: set[str] = set()
+    for var in desc.variables.values():
+        if var.causality == "output":
+            if var.dependencies is None:
+                return None
+            result.update(var.dependencies)
+    return result
+
+
+def make_plan(
+    scenario: Scenario,
+    descriptions: dict[str, FmuDescription],
+    connections: list[Connection],
+    algorithm: str,
+    base_step: float,
+) -> Plan:
+    """Order, loops, per-connection timing and one-step delays for ``algorithm``."""
+    feedthrough = {name: feedthrough_inputs(desc) for name, desc in descriptions.items()}
+    instances = list(scenario.components)
+    order, broken = stepping_order(instances, connections, feedthrough)
+    if algorithm == "jacobi":
+        order = instances  # every FMU steps from the same communication point: order is immaterial
+        broken = []
+    position = {name: i for i, name in enumerate(order)}
+    steps = {}
+    for name, comp in scenario.components.items():
+        k = round((comp.step or base_step) / base_step)
+        steps[name] = max(1, k)
+    timing: dict[str, str] = {}
+    delayed: list[str] = []
+    inputs_from: dict[tuple[str, str], Connection] = {(c.target_instance, c.target.name): c for c in connections}
+    for conn in connections:
+        text = str(conn)
+        feed = _has_feedthrough(conn.source)
+        if algorithm == "jacobi":
+            timing[text] = "value at the start of the step (Jacobi)"
+            if feed:
+                delayed.append(text)
+                timing[text] += "; the source output feeds through, so it reflects inputs one step old"
+        else:
+            if position[conn.source_instance] < position[conn.target_instance]:
+                timing[text] = "newest value: the source steps first (Gauss-Seidel)"
+            else:
+                timing[text] = "value at the start of the step: the source steps later"
+                if feed and _stale_feedthrough(conn, inputs_from, position):
+                    delayed.append(text)
+    return Plan(
+        algorithm=algorithm,
+        order=order,
+        loops=algebraic_loops(descriptions, connections),
+        connections=connections,
+        timing=timing,
+        delayed=delayed,
+        steps=steps,
+        cycles_broken=broken,
+    )
+
+
+def _stale_feedthrough(
+    conn: Connection, inputs_from: dict[tuple[str, str], Connection], position: dict[str, int]
+) -> bool:
+    """A Gauss-Seidel source that steps after its target and whose output feeds through from an input
+    that is itself fed by an FMU stepping after the source: that value is one step old."""
+    deps = conn.source.dependencies
+    src = conn.source_instance
+    candidates = [k for k in inputs_from if k[0] == src and (deps is None or k[1] in deps)]
+    return any(position[inputs_from[k].source_instance] >= position[src] for k in candidates)
+
+
+__all__ = [
+    "Connection",
+    "Plan",
+    "ScenarioError",
+    "algebraic_loops",
+    "make_plan",
+    "resolve_connections",
+    "resolve_variable",
+    "stepping_order",
+    "unit_conversion",
+]

@@ -1,0 +1,1 @@
+"""Components for testing masters (ours and others'): fault injection."""

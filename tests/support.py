@@ -1,0 +1,68 @@
+"""Paths and helpers shared by the tests (importable as ``support``: pytest puts tests/ on sys.path)."""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+from types import ModuleType
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+FIXTURES = ROOT / "build" / "fixtures"
+
+
+def load_tool(name: str) -> ModuleType:
+    """Import ``tools/<name>.py`` by path (``tools/`` is not a package)."""
+    module_name = f"biouuv_tools_{name}"
+    if module_name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(module_name, ROOT / "tools" / f"{name}.py")
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[module_name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[module_name]
+
+
+def run_cli(*args: str, cwd: Path | None = None, timeout: float = 600) -> subprocess.CompletedProcess:
+    """``biouuv ARGS`` in a subprocess (as a user runs it)."""
+    return subprocess.run(
+        [sys.executable, "-m", "biouuv", *args],
+        cwd=cwd or ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
+def retarget_units(source: Path, target: Path, new_units: dict[str, str]) -> Path:
+    """Copy an FMU with some variables' units changed in its model description (a stand-in for a
+    third-party FMU that declares other units). The binary is untouched: the numbers stay the same."""
+    import re
+    import zipfile
+
+    import biouuv.units as units
+
+    with zipfile.ZipFile(source) as src, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            data = src.read(info.filename)
+            if info.filename == "modelDescription.xml":
+                xml = data.decode()
+                for name, unit in new_units.items():
+                    pattern = re.compile(rf'(<ScalarVariable name="{re.escape(name)}"[^>]*>\s*<Real unit=")[^"]*"')
+                    xml, n = pattern.subn(rf'\g<1>{unit}"', xml)
+                    assert n == 1, name
+                    if f'<Unit name="{unit}">' not in xml:
+                        exps, factor = units.parse_unit(unit)
+                        attrs = " ".join(f'{b}="{e}"' for b, e in zip(units.BASE_UNITS, exps, strict=True) if e)
+                        attrs += f' factor="{factor!r}"' if factor != 1.0 else ""
+                        xml = xml.replace(
+                            "<UnitDefinitions>",
+                            f'<UnitDefinitions><Unit name="{unit}"><BaseUnit {attrs}/></Unit>',
+                            1,
+                        )
+                data = xml.encode()
+            dst.writestr(info, data)
+    return target
