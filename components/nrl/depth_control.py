@@ -1,0 +1,111 @@
+"""Discrete depth controller of the NRL vehicle: PID on depth + pitch-rate feedback (REFERENCE B3).
+
+Control law at each sample k (Ts = 1 s, i.e. two whole 0.5 s strokes; paper section 6.4-6.5):
+
+  e_k = z_ref - z̄_k                         (z̄_k, q̄_k: averages over the last sample → no 2 Hz alias)
+  I_k = I_{k-1} + e_k Ts                     (only if it does not drive a saturated output further)
+  δ_k = δ0 - (Kp e_k + Ki I_k - Kd (z̄_k - z̄_{k-1})/Ts) - K_q q̄_k,   clipped to [0, 1]
+
+More δ gives more lift (up), so a positive depth error (too shallow) lowers δ. The derivative acts on
+the measurement (no kick on a set-point step; same loop transfer function). δ0 is the hover bias
+F̄_L(δ0) = W - B (linearise.hover_bias); the integral takes up the rest of the trim. Anti-windup by
+conditional integration. K_q = 0.2 (paper) with the sign that damps: nose-up rate lowers δ.
+
+Gains (DEFAULT_GAINS) were chosen on the linearised model with tools/nrl_stability.py (see
+linearise.implemented_depth_plant and the report there); they are not tuned on the nonlinear runs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .linearise import KQ_DEFAULT, TS_DEFAULT, hover_bias
+from .parameters import NRLParameters
+
+# Kp [1/m], Ki [1/(m·s)], Kd [s/m]: linearise.design_depth_pid on the linear implemented loop
+# (tools/nrl_stability.py --design): 1 m step settles (5 cm) in 47 s, overshoot 0.4 %, GM 16.0 dB at
+# 0.906 rad/s, PM 69.4 deg at 0.155 rad/s. The response is limited by the δ ≥ 0 authority (trim δ = 0.27).
+DEFAULT_GAINS = (2.0, 0.005, 2.0)
+
+
+@dataclass(frozen=True)
+class DepthControllerConfig:
+    """Gains, limits and sample time of the depth controller."""
+
+    kp: float = DEFAULT_GAINS[0]
+    ki: float = DEFAULT_GAINS[1]
+    kd: float = DEFAULT_GAINS[2]
+    kq: float = KQ_DEFAULT  # rad⁻¹·s, pitch-rate feedback through the rib deflection (paper)
+    ts: float = TS_DEFAULT  # s
+    delta0: float = 0.5180  # hover bias; use for_vehicle() to compute it from the parameters
+    delta_min: float = 0.0
+    delta_max: float = 1.0
+
+    @classmethod
+    def for_vehicle(cls, params: NRLParameters, **kw) -> DepthControllerConfig:
+        """Config with δ0 = hover_bias(params) (F̄_L(δ0) = W - B)."""
+        return cls(delta0=hover_bias(params), **kw)
+
+
+@dataclass(frozen=True)
+class DepthControllerState:
+    """Explicit controller state: integral of the error [m·s], last averaged depth [m], last output."""
+
+    integral: float = 0.0
+    previous_depth: float | None = None
+    delta: float | None = None
+
+
+class DepthController:
+    """The discrete PID + K_q law; ``step`` is called once per sample with the sample averages."""
+
+    def __init__(self, config: DepthControllerConfig, state: DepthControllerState | None = None):
+        self.config = config
+        self.state = state if state is not None else DepthControllerState(delta=config.delta0)
+
+    def initialise(self, depth: float, delta: float) -> None:
+        """Bumpless start at a steady state: integral set so that δ = ``delta`` at zero error and rate."""
+        c = self.config
+        integral = (c.delta0 - delta) / c.ki if c.ki != 0 else 0.0
+        self.state = DepthControllerState(integral=integral, previous_depth=depth, delta=delta)
+
+    def step(self, depth: float, pitch_rate: float, depth_ref: float) -> float:
+        """New δ from the averaged depth [m] and pitch rate [rad/s] over the last sample."""
+        c, s = self.config, self.state
+        e = depth_ref - depth
+        rate = 0.0 if s.previous_depth is None else (depth - s.previous_depth) / c.ts
+        base = c.delta0 - c.kp * e + c.kd * rate - c.kq * pitch_rate
+        integral = s.integral + e * c.ts
+        delta = base - c.ki * integral
+        # conditional integration: freeze the integral when it would push further into a limit
+        if (delta < c.delta_min and e > 0) or (delta > c.delta_max and e < 0):
+            integral = s.integral
+            delta = base - c.ki * integral
+        delta = float(np.clip(delta, c.delta_min, c.delta_max))
+        self.state = DepthControllerState(integral=integral, previous_depth=depth, delta=delta)
+        return delta
+
+    def copy(self) -> DepthController:
+        return DepthController(self.config, dataclasses.replace(self.state))
+
+
+@dataclass(frozen=True)
+class SampleAverager:
+    """Time average of a signal over a window (e.g. one controller sample = whole strokes), as state.
+
+    ``add(value, dt)`` returns a new averager (rectangle rule over samples of width dt).
+    """
+
+    total: float = 0.0
+    duration: float = 0.0
+
+    def add(self, value: float, dt: float) -> SampleAverager:
+        return SampleAverager(self.total + value * dt, self.duration + dt)
+
+    def mean(self) -> float:
+        if self.duration <= 0.0:
+            raise ValueError("SampleAverager.mean(): no samples in the window")
+        return self.total / self.duration

@@ -1,0 +1,254 @@
+"""Pectoral fin forces of the NRL vehicle (paper sections 4.4, 6.3; REFERENCE B2/B5).
+
+The control variable is the rib-deflection multiple δ ∈ [0, 1] (0 rigid, 1 fully flexible). Fits for
+the fin **pair** (each fin gives half):
+
+  mean thrust  F̄_T(δ) = 0.06 + 0.06 δ + 0.12 δ²  N    (estimate, REFERENCE B5)
+  mean lift    F̄_L(δ) = 0.1914 + 0.2742 δ        N    (paper eq. 6.2; up = -z body)
+  peak-to-peak thrust 0.3 + 0.2 δ + 0.1 δ², lift 0.4 + 0.2 δ + 0.1 δ²  N (estimate, Fig. 7b shape)
+
+Three force modes (paper Fig. 8):
+  "mean"           F = F̄(δ)
+  "mean_sinusoid"  F = F̄(δ) + ½·p2p(δ)·sin(2π s + φ), s = (t - t_stroke)·f the stroke phase
+  "time_history"   F = table(δ, s), one stroke per δ on a grid, linear in δ and (periodic) in s.
+                   The shipped table (data/fin_force_history.csv, made by tools/nrl_make_fin_history.py)
+                   is **synthetic**: no CFD is available, it is mean + first and second harmonics with
+                   the fits' mean and peak-to-peak, standing in for the paper's CFD time histories.
+
+The command δ is latched at stroke boundaries: a new δ takes effect only when a new stroke (period
+1/f = 0.5 s) starts (paper section 6.4, one kinematics set per stroke).
+
+Loads on the body from the two fins (paper eq. 4.8): τ = Σ_fins [f; r × f], i.e.
+X = f_lx + f_rx, Y = f_ly + f_ry, Z = f_lz + f_rz, K = y_l f_lz + y_r f_rz - (z_l f_ly + z_r f_ry),
+M = z_l f_lx + z_r f_rx - (x_l f_lz + x_r f_rz), N = x_l f_ly + x_r f_ry - (y_l f_lx + y_r f_rx).
+Each fin's lateral (spanwise) force points outward, so the two cancel for symmetric flapping.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .parameters import FinFits, NRLParameters
+
+FIN_MODES = ("mean", "mean_sinusoid", "time_history")
+DEFAULT_HISTORY_CSV = Path(__file__).resolve().parent / "data" / "fin_force_history.csv"
+HISTORY_COLUMNS = ("delta", "phase", "thrust_pair_N", "lift_pair_N", "lateral_fin_N")
+
+
+def _poly(coeffs: tuple[float, ...], delta):
+    return sum(c * np.asarray(delta, dtype=float) ** k for k, c in enumerate(coeffs))
+
+
+def mean_thrust(delta, fits: FinFits):
+    """F̄_T(δ) of the fin pair [N]."""
+    return _poly(fits.thrust_mean, delta)
+
+
+def mean_lift(delta, fits: FinFits):
+    """F̄_L(δ) of the fin pair, up positive [N] (paper eq. 6.2: 0.2742 δ + 0.1914)."""
+    return _poly(fits.lift_mean, delta)
+
+
+def thrust_peak_to_peak(delta, fits: FinFits):
+    """Peak-to-peak thrust of the pair over a stroke [N]."""
+    return _poly(fits.thrust_p2p, delta)
+
+
+def lift_peak_to_peak(delta, fits: FinFits):
+    """Peak-to-peak lift of the pair over a stroke [N]."""
+    return _poly(fits.lift_p2p, delta)
+
+
+def lateral_peak_to_peak(delta, fits: FinFits):
+    """Peak-to-peak lateral force of **one** fin (outward positive, zero mean) [N]."""
+    return _poly(fits.lateral_p2p, delta)
+
+
+def lift_slope(fits: FinFits) -> float:
+    """dF̄_L/dδ [N] (0.2742, paper eq. 6.2)."""
+    return float(fits.lift_mean[1])
+
+
+def thrust_slope(delta: float, fits: FinFits) -> float:
+    """dF̄_T/dδ at δ [N]."""
+    return float(sum(k * c * delta ** (k - 1) for k, c in enumerate(fits.thrust_mean) if k > 0))
+
+
+class FinForceTable:
+    """One-stroke force histories on a (δ, phase) grid, read from CSV (see module doc).
+
+    CSV: '#' comment lines, a header line with HISTORY_COLUMNS, then rows sorted by δ then phase,
+    phase in [0, 1) with the same phase grid for every δ.
+    """
+
+    def __init__(self, path: str | Path = DEFAULT_HISTORY_CSV):
+        self.path = Path(path)
+        lines = [ln for ln in self.path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+        names = [c.strip() for c in lines[0].split(",")]
+        missing = [c for c in HISTORY_COLUMNS if c not in names]
+        if missing:
+            raise ValueError(f"{self.path}: missing columns {missing}; expected {HISTORY_COLUMNS}")
+        values = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+        data = {c: values[:, names.index(c)] for c in HISTORY_COLUMNS}
+        deltas = np.unique(data["delta"])
+        phases = np.unique(data["phase"])
+        if deltas.size * phases.size != values.shape[0]:
+            raise ValueError(f"{self.path}: rows do not form a full (delta, phase) grid")
+        order = np.lexsort((data["phase"], data["delta"]))
+        data = {c: v[order] for c, v in data.items()}
+        shape = (deltas.size, phases.size)
+        self.deltas = deltas
+        self.phases = phases
+        self.thrust = data["thrust_pair_N"].reshape(shape)
+        self.lift = data["lift_pair_N"].reshape(shape)
+        self.lateral = data["lateral_fin_N"].reshape(shape)
+        self._phase_ext = np.append(phases, phases[0] + 1.0)
+
+    def __call__(self, delta: float, phase: float) -> tuple[float, float, float]:
+        """(thrust of the pair, lift of the pair, lateral force of one fin) [N] at (δ, stroke phase)."""
+        d = float(np.clip(delta, self.deltas[0], self.deltas[-1]))
+        i = int(np.clip(np.searchsorted(self.deltas, d) - 1, 0, self.deltas.size - 2))
+        fd = (d - self.deltas[i]) / (self.deltas[i + 1] - self.deltas[i])
+        s = float(phase) % 1.0
+        ph = self._phase_ext
+        j = int(np.clip(np.searchsorted(ph, s, side="right") - 1, 0, self.phases.size - 1))
+        fs = (s - ph[j]) / (ph[j + 1] - ph[j])
+        j1 = (j + 1) % self.phases.size
+
+        def interp(tab: np.ndarray) -> float:
+            lo = (1 - fs) * tab[i, j] + fs * tab[i, j1]
+            hi = (1 - fs) * tab[i + 1, j] + fs * tab[i + 1, j1]
+            return float((1 - fd) * lo + fd * hi)
+
+        return interp(self.thrust), interp(self.lift), interp(self.lateral)
+
+
+def fin_forces(
+    delta: float, phase: float, fits: FinFits, mode: str = "mean", table: FinForceTable | None = None
+) -> tuple[float, float, float]:
+    """(thrust, lift, lateral) of **one** fin [N] at rib deflection δ and stroke phase s ∈ [0, 1).
+
+    Thrust along +x, lift up (-z), lateral outward; the pair values of the fits are halved.
+    """
+    if mode == "mean":
+        return 0.5 * float(mean_thrust(delta, fits)), 0.5 * float(mean_lift(delta, fits)), 0.0
+    if mode == "mean_sinusoid":
+        arg = 2.0 * np.pi * phase
+        t = mean_thrust(delta, fits) + 0.5 * thrust_peak_to_peak(delta, fits) * np.sin(
+            arg + fits.phase_thrust
+        )
+        lf = mean_lift(delta, fits) + 0.5 * lift_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_lift)
+        lat = 0.5 * lateral_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_lateral)
+        return 0.5 * float(t), 0.5 * float(lf), float(lat)
+    if mode == "time_history":
+        if table is None:
+            raise ValueError("fin mode 'time_history' needs a FinForceTable (table=...)")
+        t, lf, lat = table(delta, phase)
+        return 0.5 * t, 0.5 * lf, lat
+    raise ValueError(f"unknown fin force mode {mode!r}; choose one of {FIN_MODES}")
+
+
+def fin_body_load(f_left: np.ndarray, f_right: np.ndarray, params: NRLParameters) -> np.ndarray:
+    """τ_pec = Σ [f; r × f] over the left and right fins (paper eq. 4.8) [N, N·m], body axes."""
+    r_l, r_r = params.fin_positions()
+    tau = np.zeros(6)
+    for r, f in ((r_l, np.asarray(f_left, float)), (r_r, np.asarray(f_right, float))):
+        tau[:3] += f
+        tau[3:] += np.cross(r, f)
+    return tau
+
+
+def fin_pair_load(
+    delta_left: float,
+    delta_right: float,
+    phase: float,
+    params: NRLParameters,
+    mode: str = "mean",
+    table: FinForceTable | None = None,
+) -> np.ndarray:
+    """Body load τ_pec (6,) of both fins at stroke phase s, each with its own δ (eq. 4.8)."""
+    tl, ll, sl = fin_forces(delta_left, phase, params.fins, mode, table)
+    tr, lr, sr = fin_forces(delta_right, phase, params.fins, mode, table)
+    # body components: thrust +x, lateral outward (left fin -y, right fin +y), lift up = -z
+    return fin_body_load(np.array([tl, -sl, -ll]), np.array([tr, sr, -lr]), params)
+
+
+@dataclass(frozen=True)
+class FinState:
+    """Explicit state of the fin pair: the active (latched) δ per fin, the commanded δ waiting for the
+    next stroke, and the start time of the current stroke [s]."""
+
+    delta_left: float
+    delta_right: float
+    pending_left: float
+    pending_right: float
+    stroke_start: float = 0.0
+
+
+class PectoralFinPair:
+    """The two pectoral fins with stroke-boundary latching of the command (copyable explicit state).
+
+    Usage: ``fins.command(δ)`` at any time; ``fins.advance(t)`` moves to time t, latching the pending
+    command at each stroke boundary passed; ``fins.load(t)`` gives τ_pec (6,). ``fins.state`` and
+    ``PectoralFinPair(..., state=s)`` save and restore.
+    """
+
+    def __init__(
+        self,
+        params: NRLParameters,
+        mode: str = "mean",
+        delta0: float = 0.0,
+        table: FinForceTable | None = None,
+        state: FinState | None = None,
+    ):
+        if mode not in FIN_MODES:
+            raise ValueError(f"unknown fin force mode {mode!r}; choose one of {FIN_MODES}")
+        self.params = params
+        self.mode = mode
+        self.table = table if table is not None or mode != "time_history" else FinForceTable()
+        d0 = self._clip(delta0)
+        self.state = state if state is not None else FinState(d0, d0, d0, d0, 0.0)
+
+    def _clip(self, delta: float) -> float:
+        f = self.params.fins
+        return float(np.clip(delta, f.delta_min, f.delta_max))
+
+    @property
+    def period(self) -> float:
+        return self.params.fins.period
+
+    def command(self, delta_left: float, delta_right: float | None = None) -> None:
+        """Set the δ to use from the next stroke on (limited to [δ_min, δ_max])."""
+        dr = delta_left if delta_right is None else delta_right
+        self.state = dataclasses.replace(
+            self.state, pending_left=self._clip(delta_left), pending_right=self._clip(dr)
+        )
+
+    def advance(self, t: float) -> None:
+        """Move to time t [s]: each stroke boundary ≤ t (within 1e-9 s) latches the pending command."""
+        s = self.state
+        n = int(np.floor((t - s.stroke_start) / self.period + 1e-9))
+        if n >= 1:
+            self.state = FinState(
+                s.pending_left,
+                s.pending_right,
+                s.pending_left,
+                s.pending_right,
+                s.stroke_start + n * self.period,
+            )
+
+    def phase(self, t: float) -> float:
+        """Stroke phase s = (t - t_stroke)·f ∈ [0, 1]."""
+        return (t - self.state.stroke_start) / self.period
+
+    def load(self, t: float) -> np.ndarray:
+        """τ_pec(t) (6,) with the latched δ; t must lie in the current stroke (call advance first)."""
+        s = self.state
+        return fin_pair_load(s.delta_left, s.delta_right, self.phase(t), self.params, self.mode, self.table)
+
+    def copy(self) -> PectoralFinPair:
+        return PectoralFinPair(self.params, self.mode, table=self.table, state=self.state)

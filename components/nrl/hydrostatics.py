@@ -1,0 +1,45 @@
+"""Restoring forces g(η) of the NRL vehicle (Fossen 1994 eq. 2.xx; paper section 4.3, REFERENCE B1).
+
+g(η) is on the left of M ν̇ + C ν + D ν + g(η) = τ. Fossen's six rows are used; the paper's printed
+N_HS (with z_G where Fossen has x_G) is a misprint (with it, pitch would drive yaw): REFERENCE B1.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .parameters import NRLParameters
+
+
+def restoring_forces(eta: np.ndarray, params: NRLParameters) -> np.ndarray:
+    """g(η) [N, N·m] for weight W at r_G and buoyancy B at r_B (here the origin, r_B = 0).
+
+    g = [ (W-B) sθ,
+          -(W-B) cθ sφ,
+          -(W-B) cθ cφ,
+          -(y_G W - y_B B) cθ cφ + (z_G W - z_B B) cθ sφ,
+           (z_G W - z_B B) sθ + (x_G W - x_B B) cθ cφ,
+          -(x_G W - x_B B) cθ sφ - (y_G W - y_B B) sθ ]
+    """
+    phi, theta = float(eta[3]), float(eta[4])
+    W, B = params.weight, params.buoyancy
+    xg, yg, zg = params.r_G
+    xb, yb, zb = params.r_B
+    sf, cf, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
+    net = W - B
+    mx, my, mz = xg * W - xb * B, yg * W - yb * B, zg * W - zb * B
+    return np.array(
+        [
+            net * st,
+            -net * ct * sf,
+            -net * ct * cf,
+            -my * ct * cf + mz * ct * sf,
+            mz * st + mx * ct * cf,
+            -mx * ct * sf - my * st,
+        ]
+    )
+
+
+def dive_plane_restoring(theta: float, params: NRLParameters) -> np.ndarray:
+    """Surge, heave, pitch rows of g(η) at φ = 0: [(W-B) sθ, -(W-B) cθ, z_G W sθ + x_G W cθ] (eq. 5.1)."""
+    return restoring_forces(np.array([0.0, 0.0, 0.0, 0.0, theta, 0.0]), params)[[0, 2, 4]]

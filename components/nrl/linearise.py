@@ -1,0 +1,500 @@
+"""Trim, linearisation and dive-plane stability of the NRL vehicle (paper sections 5-6; REFERENCE B3).
+
+- :func:`nominal_point`: the brief's operating point — hover bias δ0 (F̄_L(δ0) = W - B), u0 from
+  F̄_T(δ0) = hull drag, w = q = θ = 0; the model's residual there is the paper's constant vector E.
+- :func:`find_trim`: exact steady level flight (u̇ = ẇ = q̇ = 0, ż = 0) solving for (u, w, θ, δ): the
+  fins' lift acts 3 cm ahead of the CB, so the vehicle trims nose-up and flies at w = u tanθ.
+- :func:`linearise_dive_plane`: central-difference Jacobians of the nonlinear dive-plane model
+  (vehicle.dive_plane_derivative with the mean fin forces) → A, B (paper eq. 5.2-5.4), state
+  [x, z, θ, u, w, q], inputs δ (through both fits) or the pair forces (F_T, F_L).
+- :func:`depth_transfer_function`: paper eq. 6.2 — the pitch-rate loop closed through the lift slope
+  (A' = A - 0.2742 K_q B_L C_q, B' = 0.2742 B_L: δ = δ_c - K_q q, the sign that damps), output depth,
+  zero-order hold at Ts = 1 s (x is dropped: it feeds nothing back).
+- :func:`implemented_depth_plant`: the loop as :mod:`depth_control` runs it — depth and pitch rate
+  averaged over the last sample (two whole strokes), K_q applied at the sample instant, δ held (ZOH).
+- :func:`stability_analysis`: everything above plus margins (python-control), the paper's eq. 6.3 and
+  its margins, the PID loop's margins; plots to a folder.
+
+Sign convention of the transfer functions: more δ → more lift → shallower, so depth/δ has a negative
+gain; the printed plants P(z) are depth per unit *reduction* of δ (positive gain like eq. 6.3).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import control
+import numpy as np
+from scipy.optimize import brentq, fsolve
+
+from .fins import fin_pair_load, lift_slope, mean_lift, mean_thrust, thrust_slope
+from .parameters import NRLParameters
+from .vehicle import VehicleModel
+
+STATE_NAMES = ("x", "z", "theta", "u", "w", "q")
+KQ_DEFAULT = 0.2
+TS_DEFAULT = 1.0
+
+# Paper eq. 6.3 (discrete plant with the K_q loop, Ts = 1 s)
+PAPER_TF_GAIN = 0.0595
+PAPER_TF_ZEROS = (-1.153, 0.761, 0.536, -0.0119)
+PAPER_TF_POLES = (1.0, 0.768, 0.761, 0.368, 0.121)
+PAPER_MARGINS = {"gm_db": 17.2, "wg": 0.681, "pm_deg": 50.3, "wp": 0.192}
+
+
+def hover_bias(params: NRLParameters) -> float:
+    """δ0 with F̄_L(δ0) = W - B (zero pitch, fins alone hold the net weight): (W - B - 0.1914)/0.2742."""
+    c = params.fins.lift_mean
+    return (params.net_weight - c[0]) / c[1]
+
+
+def _fin_tau3(delta: float, params: NRLParameters) -> np.ndarray:
+    return fin_pair_load(delta, delta, 0.0, params, "mean")[[0, 2, 4]]
+
+
+def _tau3_forces(thrust: float, lift: float, params: NRLParameters) -> np.ndarray:
+    """Dive-plane load (X, Z, M) of pair forces split equally between the fins (eq. 4.8)."""
+    from .fins import fin_body_load
+
+    f = np.array([0.5 * thrust, 0.0, -0.5 * lift])
+    return fin_body_load(f, f, params)[[0, 2, 4]]
+
+
+def nominal_point(params: NRLParameters, model: VehicleModel | None = None) -> dict:
+    """δ0 (hover bias), u0 from F̄_T(δ0) = surge drag at w = θ = 0, and the residual E = f(x0, δ0)."""
+    model = model or VehicleModel(params)
+    d0 = hover_bias(params)
+
+    def surge(u: float) -> float:
+        return model.dive_plane_derivative(np.array([0, 0, 0, u, 0, 0]), _fin_tau3(d0, params))[3]
+
+    u0 = brentq(surge, 1e-4, 2.0)
+    x0 = np.array([0.0, 0.0, 0.0, u0, 0.0, 0.0])
+    E = model.dive_plane_derivative(x0, _fin_tau3(d0, params))
+    return {"delta": d0, "x": x0, "u": u0, "E": E}
+
+
+def find_trim(params: NRLParameters, model: VehicleModel | None = None) -> dict:
+    """Steady level flight: solve u̇ = ẇ = q̇ = 0 and ż = 0 for (u, w, θ, δ)."""
+    model = model or VehicleModel(params)
+    nom = nominal_point(params, model)
+
+    def residual(y: np.ndarray) -> np.ndarray:
+        u, w, th, d = y
+        xd = model.dive_plane_derivative(np.array([0.0, 0.0, th, u, w, 0.0]), _fin_tau3(d, params))
+        return np.array([xd[3], xd[4], xd[5], xd[1]])
+
+    y, _, ier, msg = fsolve(residual, [nom["u"], 0.0, 0.0, nom["delta"]], full_output=True, xtol=1e-13)
+    if ier != 1:
+        raise RuntimeError(f"trim did not converge: {msg}")
+    u, w, th, d = y
+    return {
+        "delta": float(d),
+        "u": float(u),
+        "w": float(w),
+        "theta": float(th),
+        "x": np.array([0.0, 0.0, th, u, w, 0.0]),
+        "residual": float(np.max(np.abs(residual(y)))),
+        "thrust": float(mean_thrust(d, params.fins)),
+        "lift": float(mean_lift(d, params.fins)),
+    }
+
+
+def numerical_jacobian(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, rel: float = 1e-6) -> np.ndarray:
+    """Central-difference Jacobian ∂f/∂x, step rel·max(1, |x_i|)."""
+    x = np.asarray(x, dtype=float)
+    f0 = np.asarray(f(x))
+    J = np.zeros((f0.size, x.size))
+    for i in range(x.size):
+        h = rel * max(1.0, abs(x[i]))
+        e = np.zeros_like(x)
+        e[i] = h
+        J[:, i] = (np.asarray(f(x + e)) - np.asarray(f(x - e))) / (2 * h)
+    return J
+
+
+def linearise_dive_plane(params: NRLParameters, point: dict | None = None) -> dict:
+    """A (6×6), B_delta (6×1), B_forces (6×2, pair thrust and lift), E at an operating point.
+
+    ẋ ≈ A (x - x0) + B (u - u0) + E, E = f(x0, u0) (at a trim only ẋ = u0 cosθ0 + w0 sinθ0 is nonzero).
+    point: find_trim(...) (default) or nominal_point.
+    """
+    model = VehicleModel(params)
+    pt = point if point is not None else find_trim(params, model)
+    x0, d0 = np.asarray(pt["x"], float), float(pt["delta"])
+    A = numerical_jacobian(lambda x: model.dive_plane_derivative(x, _fin_tau3(d0, params)), x0)
+    B_delta = numerical_jacobian(
+        lambda d: model.dive_plane_derivative(x0, _fin_tau3(d[0], params)), np.array([d0])
+    )
+    T0, L0 = float(mean_thrust(d0, params.fins)), float(mean_lift(d0, params.fins))
+    B_forces = numerical_jacobian(
+        lambda f: model.dive_plane_derivative(x0, _tau3_forces(f[0], f[1], params)), np.array([T0, L0])
+    )
+    E = model.dive_plane_derivative(x0, _fin_tau3(d0, params))
+    return {
+        "A": A,
+        "B_delta": B_delta,
+        "B_forces": B_forces,
+        "E": E,
+        "x0": x0,
+        "delta0": d0,
+        "lift_slope": lift_slope(params.fins),
+        "thrust_slope": thrust_slope(d0, params.fins),
+    }
+
+
+def _reduced(lin: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Drop x (index 0): nothing depends on it. States [z, θ, u, w, q]."""
+    keep = [1, 2, 3, 4, 5]
+    return lin["A"][np.ix_(keep, keep)], lin["B_forces"][keep, :]
+
+
+def depth_transfer_function(lin: dict, kq: float = KQ_DEFAULT, ts: float = TS_DEFAULT, sign: float = -1.0):
+    """Paper eq. 6.2-6.3: discrete P(z) = depth / (-δ) with the K_q loop closed (continuous), ZOH at ts.
+
+    Lift only (as the paper: the thrust fit is quadratic and left out): A' = A - k B_L C_q (k = lift slope
+    · K_q, δ = δ_c - K_q q), B' = lift slope · B_L; output z. ``sign`` = -1 returns depth per unit δ
+    reduction (positive gain like eq. 6.3). Returns (continuous ss, discrete tf).
+    """
+    A, Bf = _reduced(lin)
+    BL = Bf[:, [1]]
+    k = lin["lift_slope"]
+    Cq = np.zeros((1, 5))
+    Cq[0, 4] = 1.0
+    Cz = np.zeros((1, 5))
+    Cz[0, 0] = 1.0
+    Ak = A - kq * k * BL @ Cq
+    sysc = control.ss(Ak, sign * k * BL, Cz, 0.0)
+    sysd = control.sample_system(sysc, ts, method="zoh")
+    return sysc, control.minreal(control.ss2tf(sysd), tol=1e-9, verbose=False)
+
+
+def implemented_discrete_model(lin: dict, ts: float = TS_DEFAULT) -> dict:
+    """Exact discrete model of the plant as depth_control sees it (no K_q loop): F, G, C_z, C_q.
+
+    Augment [z, θ, u, w, q] with s = ∫z dt and discretise with ZOH (δ held over the sample); the averages
+    over the last sample are z̄_k = (s_k - s_{k-1})/ts and q̄_k = (θ_k - θ_{k-1})/ts, kept exact by
+    delay states s_{k-1}, θ_{k-1}. State deviations from the operating point; input δ - δ0.
+    """
+    A, _ = _reduced(lin)
+    B = lin["B_delta"][[1, 2, 3, 4, 5], :]
+    n = A.shape[0]
+    Aa = np.zeros((n + 1, n + 1))
+    Aa[:n, :n] = A
+    Aa[n, 0] = 1.0
+    Ba = np.vstack([B, [[0.0]]])
+    sysd = control.sample_system(control.ss(Aa, Ba, np.eye(n + 1), 0.0), ts, method="zoh")
+    N = n + 3
+    F = np.zeros((N, N))
+    G = np.zeros((N, 1))
+    F[: n + 1, : n + 1] = np.asarray(sysd.A)
+    G[: n + 1] = np.asarray(sysd.B)
+    F[n + 1, n] = 1.0  # s_{k-1}
+    F[n + 2, 1] = 1.0  # θ_{k-1}
+    Cz = np.zeros((1, N))
+    Cz[0, n], Cz[0, n + 1] = 1.0 / ts, -1.0 / ts
+    Cq = np.zeros((1, N))
+    Cq[0, 1], Cq[0, n + 2] = 1.0 / ts, -1.0 / ts
+    return {"F": F, "G": G, "Cz": Cz, "Cq": Cq, "ts": ts}
+
+
+def implemented_depth_plant(lin: dict, kq: float = KQ_DEFAULT, ts: float = TS_DEFAULT, sign: float = -1.0):
+    """Discrete plant as depth_control runs it: averaged depth per unit δ_c reduction, with the sampled
+    pitch-rate loop δ_k = δ_c,k - K_q q̄_k closed (see implemented_discrete_model)."""
+    d = implemented_discrete_model(lin, ts)
+    Fk = d["F"] - kq * d["G"] @ d["Cq"]
+    sys = control.ss(Fk, sign * d["G"], d["Cz"], 0.0, ts)
+    return control.minreal(control.ss2tf(sys), tol=1e-6, verbose=False)
+
+
+def simulate_discrete_depth_step(lin: dict, config, step: float = 1.0, n: int = 100) -> dict:
+    """1 m (``step``) depth change on the exact discrete linear model with the real DepthController
+    (saturation, anti-windup, K_q), started bumpless at the operating point. Depth in m from trim."""
+    from .depth_control import DepthController
+
+    d = implemented_discrete_model(lin, config.ts)
+    F, G, Cz, Cq = d["F"], d["G"], d["Cz"], d["Cq"]
+    d0 = lin["delta0"]
+    ctrl = DepthController(config)
+    ctrl.initialise(0.0, d0)
+    X = np.zeros(F.shape[0])
+    delta = d0
+    zbar, deltas = [0.0], [delta]
+    for _k in range(1, n + 1):
+        X = F @ X + G[:, 0] * (delta - d0)
+        z_avg, q_avg = float(Cz[0] @ X), float(Cq[0] @ X)
+        delta = ctrl.step(z_avg, q_avg, step)
+        zbar.append(z_avg)
+        deltas.append(delta)
+    t = np.arange(n + 1) * config.ts
+    z = np.array(zbar)
+    return {"t": t, "z_avg": z, "delta": np.array(deltas), **_step_metrics(t, z, step)}
+
+
+def _step_metrics(t: np.ndarray, y: np.ndarray, step: float, band: float = 0.05) -> dict:
+    """Overshoot [%] and settling time (last time outside ±band of the target, inf if not settled)."""
+    err = np.asarray(y) - step
+    overshoot = max(0.0, float(np.max(np.sign(step) * err)) / abs(step) * 100.0)
+    outside = np.flatnonzero(np.abs(err) > band)
+    if not outside.size:
+        settle = float(t[0])
+    elif outside[-1] + 1 < len(t):
+        settle = float(t[outside[-1] + 1])
+    else:
+        settle = float("inf")
+    return {"overshoot_pct": overshoot, "settling_s": settle}
+
+
+def design_depth_pid(
+    params: NRLParameters | None = None,
+    kq: float = KQ_DEFAULT,
+    ts: float = TS_DEFAULT,
+    max_overshoot_pct: float = 20.0,
+    min_gm_db: float = 6.0,
+    min_pm_deg: float = 45.0,
+    kp_grid=None,
+    ki_grid=None,
+    kd_grid=None,
+    step: float = 1.0,
+) -> dict:
+    """Grid search of (Kp, Ki, Kd) on the linearised, implemented loop (not on the nonlinear model).
+
+    Feasible: the ``step`` depth change on the exact discrete linear model with the controller's
+    saturation and anti-windup (simulate_discrete_depth_step) overshoots ≤ max_overshoot_pct and settles
+    (5 cm), the linear closed loop is stable and its margins are ≥ (min_gm_db, min_pm_deg). Among those
+    the shortest settling time wins (the response is authority-limited, so many tie), ties broken by the
+    largest phase margin.
+    """
+    from .depth_control import DepthControllerConfig
+
+    params = params or NRLParameters()
+    lin = linearise_dive_plane(params)
+    P = implemented_depth_plant(lin, kq, ts)
+    kp_grid = np.round(np.arange(0.1, 2.01, 0.1), 3) if kp_grid is None else kp_grid
+    ki_grid = np.array([0.0, 0.005, 0.01, 0.02, 0.03, 0.05]) if ki_grid is None else ki_grid
+    kd_grid = np.round(np.arange(0.0, 4.01, 0.5), 3) if kd_grid is None else kd_grid
+    candidates = []
+    for kp in kp_grid:
+        for ki in ki_grid:
+            for kd in kd_grid:
+                cfg = DepthControllerConfig.for_vehicle(
+                    params, kp=float(kp), ki=float(ki), kd=float(kd), kq=kq, ts=ts
+                )
+                sim = simulate_discrete_depth_step(lin, cfg, step=step)
+                if sim["overshoot_pct"] <= max_overshoot_pct and np.isfinite(sim["settling_s"]):
+                    candidates.append((sim["settling_s"], (float(kp), float(ki), float(kd)), sim))
+    candidates.sort(key=lambda c: c[0])
+    best = None
+    for settle, gains, sim in candidates:
+        if best is not None and settle > best["step"]["settling_s"]:
+            break
+        L = pid_transfer_function(*gains, ts) * P
+        if not np.all(np.abs(control.poles(control.feedback(L, 1))) < 1.0):
+            continue
+        m = margins(L)
+        if m["gm_db"] < min_gm_db or m["pm_deg"] < min_pm_deg:
+            continue
+        if best is None or m["pm_deg"] > best["margins"]["pm_deg"]:
+            best = {"gains": gains, "margins": m, "step": sim}
+    if best is None:
+        raise RuntimeError("no PID gains on the grid meet the margins and the overshoot limit")
+    best["n_candidates"] = len(candidates)
+    return best
+
+
+def paper_transfer_function(ts: float = TS_DEFAULT):
+    """The paper's eq. 6.3 as a python-control discrete TF."""
+    num = PAPER_TF_GAIN * np.poly(PAPER_TF_ZEROS)
+    den = np.poly(PAPER_TF_POLES)
+    return control.tf(num, den, ts)
+
+
+def pid_transfer_function(kp: float, ki: float, kd: float, ts: float = TS_DEFAULT):
+    """Discrete PID C(z) = Kp + Ki ts z/(z - 1) + Kd (z - 1)/(ts z) (backward Euler, as depth_control)."""
+    z = control.tf([1, 0], [1], ts)
+    return kp + ki * ts * z / (z - 1) + kd * (z - 1) / (ts * z)
+
+
+def margins(loop) -> dict:
+    """Gain margin (dB) at the phase crossover wg, phase margin (deg) at the gain crossover wp (rad/s)."""
+    gm, pm, wg, wp = control.margin(loop)
+    return {
+        "gm_db": float(20 * np.log10(gm)) if np.isfinite(gm) else float("inf"),
+        "wg": float(wg),
+        "pm_deg": float(pm),
+        "wp": float(wp),
+    }
+
+
+def zpk(tf) -> dict:
+    """Zeros, poles and the leading gain of a (SISO) TF (gain as in eq. 6.3: num/den leading ratio)."""
+    num = np.atleast_1d(np.squeeze(tf.num[0][0]))
+    den = np.atleast_1d(np.squeeze(tf.den[0][0]))
+    nz = np.flatnonzero(np.abs(num) > 1e-14)
+    num = num[nz[0] :] if nz.size else num
+    return {"gain": float(num[0] / den[0]), "zeros": np.roots(num), "poles": np.roots(den)}
+
+
+def closed_loop_step(loop_plant, controller, n: int = 120) -> dict:
+    """Unit step of the unity-feedback loop controller·plant (discrete): overshoot [%] and settling (5 %)."""
+    T = control.feedback(controller * loop_plant, 1)
+    k = np.arange(n + 1)
+    resp = control.step_response(T, T=k * loop_plant.dt)
+    y = np.squeeze(resp.outputs)
+    return {"t": k * loop_plant.dt, "y": y, **_step_metrics(k * loop_plant.dt, y, 1.0)}
+
+
+def _fmt_roots(r) -> str:
+    return ", ".join(
+        f"{complex(v).real:+.4f}{complex(v).imag:+.4f}j"
+        if abs(complex(v).imag) > 1e-9
+        else f"{complex(v).real:+.4f}"
+        for v in sorted(np.atleast_1d(r), key=lambda c: -abs(c))
+    )
+
+
+def stability_analysis(
+    params: NRLParameters | None = None,
+    gains=None,
+    out_dir: str | Path | None = None,
+    kq: float = KQ_DEFAULT,
+    ts: float = TS_DEFAULT,
+) -> dict:
+    """Trim, A/B, transfer functions beside eq. 6.3, margins (plant alone and with the PID), plots.
+
+    gains: (Kp, Ki, Kd); default depth_control.DEFAULT_GAINS. Plots (root locus, Bode) to out_dir.
+    """
+    from .depth_control import DEFAULT_GAINS
+
+    params = params or NRLParameters()
+    gains = gains or DEFAULT_GAINS
+    model = VehicleModel(params)
+    nom = nominal_point(params, model)
+    trim = find_trim(params, model)
+    lin = linearise_dive_plane(params, trim)
+    lin_nom = linearise_dive_plane(params, nom)
+    _, P = depth_transfer_function(lin, kq, ts)
+    _, P_nom = depth_transfer_function(lin_nom, kq, ts)
+    P_impl = implemented_depth_plant(lin, kq, ts)
+    P_paper = paper_transfer_function(ts)
+    C = pid_transfer_function(*gains, ts)
+    out = {
+        "nominal": nom,
+        "trim": trim,
+        "linear": lin,
+        "plant": P,
+        "plant_nominal_point": P_nom,
+        "plant_implemented": P_impl,
+        "plant_paper": P_paper,
+        "zpk": zpk(P),
+        "zpk_nominal_point": zpk(P_nom),
+        "zpk_implemented": zpk(P_impl),
+        "zpk_paper": zpk(P_paper),
+        "margins_plant": margins(P),
+        "margins_paper_plant": margins(P_paper),
+        "margins_paper_half_gain": margins(0.5 * P_paper),
+        "margins_pid": margins(C * P),
+        "margins_pid_implemented": margins(C * P_impl),
+        "margins_pid_paper_plant": margins(C * P_paper),
+        "step_pid": closed_loop_step(P, C),
+        "step_pid_implemented": closed_loop_step(P_impl, C),
+        "gains": tuple(gains),
+        "kq": kq,
+        "ts": ts,
+        "continuous_poles": np.linalg.eigvals(_reduced(lin)[0]),
+    }
+    if out_dir is not None:
+        out["plots"] = save_plots(out, out_dir)
+    return out
+
+
+def save_plots(result: dict, out_dir: str | Path) -> list[str]:
+    """Root locus and Bode plots (matplotlib Agg) of the plant and the PID loop → PNG files."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    C = pid_transfer_function(*result["gains"], result["ts"])
+    files = []
+    for name, sys in (
+        ("plant", result["plant"]),
+        ("pid_loop", C * result["plant"]),
+        ("paper_plant", result["plant_paper"]),
+        ("pid_loop_implemented", C * result["plant_implemented"]),
+    ):
+        plt.figure()
+        control.root_locus_plot(sys, grid=True)
+        plt.title(f"root locus: {name}")
+        f = out / f"root_locus_{name}.png"
+        plt.savefig(f, dpi=100)
+        plt.close("all")
+        files.append(str(f))
+        plt.figure()
+        control.bode_plot(sys, dB=True, display_margins=True)
+        f = out / f"bode_{name}.png"
+        plt.savefig(f, dpi=100)
+        plt.close("all")
+        files.append(str(f))
+    return files
+
+
+def format_report(r: dict) -> str:
+    """Human-readable summary of stability_analysis (used by tools/nrl_stability.py)."""
+    lin = r["linear"]
+    t = r["trim"]
+    n = r["nominal"]
+    np_opts = dict(precision=4, suppress_small=True, max_line_width=120)
+    lines = [
+        f"hover bias δ0 = {n['delta']:.4f} (F̄_L(δ0) = W - B); u0(δ0, w=θ=0) = {n['u']:.4f} m/s;"
+        f" residual E there = {np.array2string(n['E'], **np_opts)}",
+        f"level-flight trim: δ = {t['delta']:.4f}, u = {t['u']:.4f} m/s, w = {t['w']:.5f} m/s,"
+        f" θ = {np.degrees(t['theta']):.3f} deg, thrust {t['thrust']:.4f} N, lift {t['lift']:.4f} N"
+        f" (residual {t['residual']:.1e})",
+        "A (state x, z, θ, u, w, q) =",
+        np.array2string(lin["A"], **np_opts),
+        f"B_delta = {np.array2string(lin['B_delta'].ravel(), **np_opts)}",
+        "B_forces (thrust, lift of the pair) =",
+        np.array2string(lin["B_forces"], **np_opts),
+        f"continuous poles (z, θ, u, w, q) = {_fmt_roots(r['continuous_poles'])}",
+    ]
+    for key, label in (
+        ("zpk", "ours (trim, eq. 6.2 form)"),
+        ("zpk_nominal_point", "ours (nominal w=θ=0)"),
+        ("zpk_implemented", "ours (as implemented)"),
+        ("zpk_paper", "paper eq. 6.3"),
+    ):
+        z = r[key]
+        lines.append(
+            f"P(z) {label}: gain {z['gain']:.4f}; zeros {_fmt_roots(z['zeros'])}; "
+            f"poles {_fmt_roots(z['poles'])}"
+        )
+    for key, label in (
+        ("margins_plant", "ours, plant alone"),
+        ("margins_paper_plant", "paper eq. 6.3 alone"),
+        ("margins_paper_half_gain", "paper eq. 6.3 × 0.5"),
+        ("margins_pid", "ours, PID × plant"),
+        ("margins_pid_implemented", "ours, PID × implemented plant"),
+        ("margins_pid_paper_plant", "our PID × paper plant"),
+    ):
+        m = r[key]
+        lines.append(
+            f"margins {label}: GM {m['gm_db']:.2f} dB at {m['wg']:.3f} rad/s, "
+            f"PM {m['pm_deg']:.2f} deg at {m['wp']:.3f} rad/s"
+        )
+    p = PAPER_MARGINS
+    lines.append(
+        f"margins paper's loop (reported): GM {p['gm_db']} dB at {p['wg']} rad/s, "
+        f"PM {p['pm_deg']} deg at {p['wp']} rad/s"
+    )
+    kp, ki, kd = r["gains"]
+    for key, label in (("step_pid", "eq. 6.2 plant"), ("step_pid_implemented", "implemented plant")):
+        s = r[key]
+        lines.append(
+            f"linear unit step, PID Kp={kp} Ki={ki} Kd={kd}, {label}: overshoot "
+            f"{s['overshoot_pct']:.1f} %, 5 % settling {s['settling_s']:.0f} s"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,50 @@
+"""Rigid-body mass and Coriolis matrices of the NRL vehicle (Fossen 1994; paper eq. 3.1-3.3).
+
+The body frame sits at the centre of buoyancy, the CG at r_G = (x_G, 0, z_G) (x–z symmetry, so
+y_G = 0 and I_xy = I_yz = 0, paper eq. 3.3). ν = [u, v, w, p, q, r] (m/s, rad/s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .parameters import NRLParameters
+
+
+def skew(a: np.ndarray) -> np.ndarray:
+    """Cross-product matrix S(a), S(a) b = a × b."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def coriolis_from_mass(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """Fossen's Coriolis–centripetal matrix of a symmetric 6×6 inertia M at velocity ν.
+
+    C(ν) = [[0, -S(a1)], [-S(a1), -S(a2)]],  a1 = M11 ν1 + M12 ν2,  a2 = M21 ν1 + M22 ν2
+    (Fossen 1994 eq. 2.xx / Fossen 2011 Thm 3.2). Skew-symmetric, so νᵀ C(ν) ν = 0 (no work). The
+    same formula gives C_RB from M_RB and C_A from M_A (one formula, two uses). Units: N·s/m, N·s, ….
+    """
+    nu = np.asarray(nu, dtype=float)
+    a1 = M[:3, :3] @ nu[:3] + M[:3, 3:] @ nu[3:]
+    a2 = M[3:, :3] @ nu[:3] + M[3:, 3:] @ nu[3:]
+    C = np.zeros((6, 6))
+    C[:3, 3:] = -skew(a1)
+    C[3:, :3] = -skew(a1)
+    C[3:, 3:] = -skew(a2)
+    return C
+
+
+def rigid_body_mass_matrix(params: NRLParameters) -> np.ndarray:
+    """M_RB = [[m 1, -m S(r_G)], [m S(r_G), I_0]] about the CB [kg, kg·m, kg·m²] (paper eq. 3.1)."""
+    m = params.mass
+    S = skew(params.r_G)
+    M = np.zeros((6, 6))
+    M[:3, :3] = m * np.eye(3)
+    M[:3, 3:] = -m * S
+    M[3:, :3] = m * S
+    M[3:, 3:] = params.inertia_origin
+    return M
+
+
+def rigid_body_coriolis(params: NRLParameters, nu: np.ndarray) -> np.ndarray:
+    """C_RB(ν) from M_RB by :func:`coriolis_from_mass`; C_RB(ν)ν reproduces the left sides of eq. 3.2."""
+    return coriolis_from_mass(rigid_body_mass_matrix(params), nu)

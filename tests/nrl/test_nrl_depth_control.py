@@ -1,0 +1,50 @@
+"""Discrete depth controller: signs, anti-windup, averaging, explicit state (REFERENCE B3)."""
+
+import numpy as np
+import pytest
+from biouuv.components.nrl.depth_control import DepthController, DepthControllerConfig, SampleAverager
+from biouuv.components.nrl.fins import mean_lift
+from biouuv.components.nrl.parameters import NRLParameters
+
+P = NRLParameters()
+
+
+def test_hover_bias_balances_net_weight():
+    cfg = DepthControllerConfig.for_vehicle(P)
+    assert float(mean_lift(cfg.delta0, P.fins)) == pytest.approx(P.net_weight, rel=1e-12)
+    assert 0.45 < cfg.delta0 < 0.55
+
+
+def test_signs_and_bumpless_start():
+    cfg = DepthControllerConfig.for_vehicle(P)
+    c = DepthController(cfg)
+    c.initialise(2.0, 0.3)
+    assert c.step(2.0, 0.0, 2.0) == pytest.approx(0.3)  # steady: no bump
+    c2 = c.copy()
+    assert c2.step(2.0, 0.0, 2.5) < 0.3  # too shallow → less lift
+    c3 = c.copy()
+    assert c3.step(2.0, 0.05, 2.0) < 0.3  # nose-up pitch rate → less lift (damps)
+    assert c.step(2.0, 0.0, 2.0) == pytest.approx(0.3)  # copies are independent
+
+
+def test_anti_windup_freezes_integral_in_saturation():
+    cfg = DepthControllerConfig.for_vehicle(P, kp=2.0, ki=0.02, kd=0.0)
+    c = DepthController(cfg)
+    c.initialise(0.0, cfg.delta0)
+    for _ in range(50):
+        d = c.step(0.0, 0.0, 5.0)  # 5 m too shallow for 50 s
+    assert d == 0.0
+    assert c.state.integral == pytest.approx(0.0, abs=1e-12)  # never integrated while saturated
+    # error reverses: output leaves the limit at once (no wound-up integral to unwind)
+    assert c.step(5.2, 0.0, 5.0) > 0.0
+
+
+def test_stroke_averaging_removes_the_fin_ripple():
+    dt, f = 0.01, 2.0
+    avg = SampleAverager()
+    for k in range(100):  # one 1 s sample = two strokes
+        t = k * dt
+        avg = avg.add(3.0 + 0.2 * np.sin(2 * np.pi * f * t + 0.4) + 0.1 * np.sin(4 * np.pi * f * t), dt)
+    assert avg.mean() == pytest.approx(3.0, abs=1e-12)
+    # a point sample of the same signal at the 1 s rate aliases the ripple to a constant offset
+    assert abs(3.0 + 0.2 * np.sin(0.4) - 3.0) > 0.05
