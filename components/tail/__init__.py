@@ -1,0 +1,13 @@
+"""VCUUV robot-tuna tail (REFERENCE A): pure numpy/scipy physics, no FMI code.
+
+- ``parameters``  link, water and geometry parameters (REFERENCE A4 estimates), ``DEFAULT_SPEED``
+- ``rigid``       closed-form rigid chain dynamics H(q), ∂H/∂q, Coriolis, Christoffel, Jacobians (A1)
+- ``lighthill``   discrete-linkage Lighthill loads Λ, Ω, Θ, thrust, power; continuous spine-wave model (A2)
+- ``model``       ``TailModel``: the combined model (H + Λ) q̈ + c + Ω q̇ + Θ q = τ
+- ``trajectory``  reference joint trajectory with a C² start-up ramp (A3)
+- ``control``     Bryson/LQR gains and the computed-torque law (A3)
+- ``sensor``      quantised, noisy joint angle and rate sensors (A3)
+- ``disturbance`` caudal-fin lateral force mapped to joint torques (A3)
+- ``reference``   monolithic simulation with held controller torque (the co-simulation yardstick)
+- ``report``      the numbers beside REFERENCE.md (``tools/tail_report.py``)
+"""

@@ -1,0 +1,132 @@
+"""Computed-torque control with LQR gains from Bryson's rule (REFERENCE A3; slides "Controller Design").
+
+    τ = M̂(q)(q̈_ref + K_D ė + K_P e) + ĉ(q, q̇) + Ω̂ q̇ + Θ̂ q,   e = q_ref − q,  M̂ = Ĥ + Λ̂     [N m]
+
+Hats: the controller's internal :class:`~.model.TailModel` (possibly with perturbed parameters). With an
+exact model the closed loop reduces to ë + K_D ė + K_P e = 0 per joint. The gains come from LQR on
+the per-joint error dynamics ë = v, state [e, ė], with Bryson's weights Q = diag(1/e_max², 1/ė_max²),
+R = 1/v_max² (slide "LQR Design": Q_ii = 1/(max sensor noise)², R_ii = 1/(max actuation effort)²).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .model import TailModel
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "DESIGN_SPEC_LIMITS",
+    "LOOSE_LIMITS",
+    "ComputedTorqueController",
+    "TailModel",
+    "TorqueParts",
+    "bryson_lqr_gains",
+    "computed_torque",
+]
+
+
+class Sensor(Protocol):
+    """Anything with ``measure(t, q, qd) -> (q_meas, qd_meas)``."""
+
+    def measure(self, t: float, q: ArrayLike, qd: ArrayLike) -> tuple[FloatArray, FloatArray]: ...
+
+
+DESIGN_SPEC_LIMITS: dict[str, float] = {"e_max": 0.003, "ed_max": 0.019, "v_max": 10.0}
+"""Documents' design-spec limits: 0.003 rad, 0.019 rad/s (slide "Maximum Errors"); v_max = 10 rad/s²
+(REFERENCE A3). Gives K_P ≈ 3333 s⁻², K_D ≈ 533 s⁻¹."""
+
+LOOSE_LIMITS: dict[str, float] = {"e_max": 0.01, "ed_max": 0.1, "v_max": 10.0}
+"""The looser specification ±0.01 rad, ±0.1 rad/s used as Bryson limits: K_P = 1000, K_D ≈ 110."""
+
+
+def bryson_lqr_gains(e_max: float, ed_max: float, v_max: float) -> tuple[float, float]:
+    """(K_P [1/s²], K_D [1/s]) of the LQR on ë = v with Bryson weights, via ``control.lqr``.
+
+    A = [[0, 1], [0, 0]], B = [[0], [1]], Q = diag(1/e_max², 1/ė_max²), R = 1/v_max²; v = −K [e, ė]
+    with K = [K_P, K_D]. Closed form: K_P = v_max/e_max, K_D = √(v_max²/ė_max² + 2 v_max/e_max).
+    """
+    for name, val in (("e_max", e_max), ("ed_max", ed_max), ("v_max", v_max)):
+        if not val > 0.0:
+            raise ValueError(f"bryson_lqr_gains: {name} must be > 0, got {val}")
+    import control  # python-control; imported here so the plant/hydro FMUs do not need it
+
+    a = np.array([[0.0, 1.0], [0.0, 0.0]])
+    b = np.array([[0.0], [1.0]])
+    q = np.diag([1.0 / e_max**2, 1.0 / ed_max**2])
+    r = np.array([[1.0 / v_max**2]])
+    k, _, _ = control.lqr(a, b, q, r)
+    k = np.asarray(k, dtype=float)
+    return float(k[0, 0]), float(k[0, 1])
+
+
+class TorqueParts(NamedTuple):
+    """Split of the computed torque [N m]; proportional + derivative + feedforward = τ."""
+
+    proportional: FloatArray  # M̂ K_P e
+    derivative: FloatArray  # M̂ K_D ė
+    feedforward: FloatArray  # M̂ q̈_ref + ĉ + Ω̂ q̇ + Θ̂ q
+
+
+def computed_torque(
+    model: TailModel,
+    q: ArrayLike,
+    qd: ArrayLike,
+    q_ref: ArrayLike,
+    qd_ref: ArrayLike,
+    qdd_ref: ArrayLike,
+    U: float,
+    kp: float | ArrayLike,
+    kd: float | ArrayLike,
+) -> tuple[FloatArray, TorqueParts]:
+    """Computed-torque law (REFERENCE A3) from the measured (q, q̇); returns (τ [N m], parts).
+
+    ``kp``, ``kd`` are scalars or per-joint arrays (4,) [1/s², 1/s].
+    """
+    q = np.asarray(q, dtype=float)
+    qd = np.asarray(qd, dtype=float)
+    e = np.asarray(q_ref, dtype=float) - q
+    ed = np.asarray(qd_ref, dtype=float) - qd
+    m = model.mass_matrix(q)
+    prop = m @ (np.asarray(kp, dtype=float) * e)
+    der = m @ (np.asarray(kd, dtype=float) * ed)
+    ff = m @ np.asarray(qdd_ref, dtype=float) + model.bias(q, qd, U)
+    return prop + der + ff, TorqueParts(prop, der, ff)
+
+
+class ComputedTorqueController:
+    """``controller(t, q, qd) -> tau`` closure for :func:`.reference.simulate_monolithic`.
+
+    Reads the reference from ``trajectory(t) -> (q_ref, qd_ref, qdd_ref)``, optionally passes the true
+    state through ``sensor.measure(t, q, qd)`` (e.g. :class:`.sensor.JointSensor`), and applies
+    :func:`computed_torque` with the internal ``model``. The last call's parts and errors are kept.
+    """
+
+    def __init__(
+        self,
+        model: TailModel,
+        trajectory: Callable[[float], tuple[ArrayLike, ArrayLike, ArrayLike]],
+        U: float,
+        kp: float | ArrayLike,
+        kd: float | ArrayLike,
+        sensor: Sensor | None = None,
+    ) -> None:
+        self.model = model
+        self.trajectory = trajectory
+        self.U = float(U)
+        self.kp = kp
+        self.kd = kd
+        self.sensor = sensor
+        self.last_parts: TorqueParts | None = None
+
+    def __call__(self, t: float, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        if self.sensor is not None:
+            q, qd = self.sensor.measure(t, q, qd)
+        q_ref, qd_ref, qdd_ref = self.trajectory(t)
+        tau, self.last_parts = computed_torque(self.model, q, qd, q_ref, qd_ref, qdd_ref, self.U, self.kp, self.kd)
+        return tau

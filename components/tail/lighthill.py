@@ -1,0 +1,369 @@
+"""Hydrodynamic loads on the tail: Lighthill elongated-body theory (REFERENCE A2; slides "Hydrodynamics",
+"Discrete Linkage Hydrodynamics Model", "Combined Model", "Continuous Function Hydrodynamics Model").
+
+Small-angle strip theory in the body frame moving at forward speed U [m/s]. x [m] runs aft from joint 1
+(the "bridge"), joints at X_1 = 0 < X_2 < X_3 < X_4, trailing edge (TE) at L.
+
+- Section added mass per unit length (rigid-cylinder approximation, slide notes #15):
+  m_a(x) = ¼ ρ π s(x)² [kg/m], s the local section depth (caudal span on the fin), linear between the
+  stations of :class:`TailParameters`.
+- Relative lateral velocity of the water w = ∂h/∂t + U ∂h/∂x [m/s]; strip force on the body
+  f = −(∂/∂t + U ∂/∂x)(m_a w) [N/m] on 0 ≤ x < L (the momentum reaching the TE is shed into the wake).
+
+Discrete linkage (links rigid, small angles): h(x, t) = Σ_k J_k(x) q_k, J_k = max(x − X_k, 0),
+J'_k = step(x − X_k). Because ∂h/∂x jumps by q_k at joint k, f carries a concentrated force
+−U² m_a(X_k) q_k at every joint (the water slice turns the corner). Integrating f J by parts (J(0) = 0):
+
+    Q = ∫₀ᴸ f J dx = −(Λ q̈ + Ω q̇ + Θ q)                                [N m]
+    Λ = ∫ m_a J Jᵀ dx                                                    [kg m²]
+    Ω = U Ω₁,  Ω₁ = ∫ m_a (J J'ᵀ − J' Jᵀ) dx + m_a(L) J(L) J(L)ᵀ          [kg m]
+    Θ = U² Θ₂, Θ₂ = m_a(L) J(L) J'(L)ᵀ − ∫ m_a J' J'ᵀ dx                 [kg]
+
+m_a is piecewise quadratic and J piecewise linear, so each integrand is a polynomial of degree ≤ 4 on
+every link: Gauss-Legendre quadrature with ≥ 3 nodes per link is exact (5 are used).
+
+Thrust and power (Lighthill 1971, at the TE): T = m_a(L) (h_t w − ½ w²) = ½ m_a(L) (h_t² − U² h_x²)
+[N]; actuator power against the hydrodynamic load P = q̇ᵀ(Λ q̈ + Ω q̇ + Θ q), whose period mean is
+P̄ = ⟨q̇ᵀ(Ω q̇ + Θ q)⟩ = U m_a(L) ⟨w h_t⟩_L (the antisymmetric part of Ω does no work, the symmetric
+−U² ∫ m_a J'J'ᵀ stiffness and Λ store energy only); Froude efficiency η = T̄ U / P̄, and
+P̄ − T̄ U = ½ U m_a(L) ⟨w²⟩_L ≥ 0 (kinetic energy left in the wake).
+
+Continuous model: the same strip force on the smooth spine wave y = (c1 x + c2 x²) sin(kx − ωt)
+(:class:`SpineWave`), joint torques Q_j = ∫_{X_j}^{L} f (x − X_j) dx (slide notes #16: "integrate
+force × x dx to find torque on each link").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from biouuv.units import INCH
+
+from .parameters import N_LINKS, TailParameters
+from .rigid import linear_inertia_matrix
+
+FloatArray = NDArray[np.float64]
+
+
+# ---- geometry of the strips -------------------------------------------------------------------------
+def section_depth(x: ArrayLike, p: TailParameters) -> FloatArray:
+    """s(x) [m], linear between the stations X_1..X_4, L of ``p`` (REFERENCE A2/A4); x in [0, L]."""
+    return np.interp(np.asarray(x, dtype=float), p.stations, p.section_depths)
+
+
+def section_depth_slope(x: ArrayLike, p: TailParameters) -> FloatArray:
+    """ds/dx [-], piecewise constant (the slope of the segment containing x; right limit at stations)."""
+    x = np.asarray(x, dtype=float)
+    st = np.asarray(p.stations)
+    slopes = np.diff(p.section_depths) / np.diff(st)
+    idx = np.clip(np.searchsorted(st, x, side="right") - 1, 0, N_LINKS - 1)
+    return slopes[idx]
+
+
+def added_mass_per_length(x: ArrayLike, p: TailParameters) -> FloatArray:
+    """m_a(x) = ¼ ρ π s(x)² [kg/m] (rigid-cylinder strip added mass, slide notes #15)."""
+    s = section_depth(x, p)
+    return 0.25 * p.density * math.pi * s * s
+
+
+def added_mass_per_length_slope(x: ArrayLike, p: TailParameters) -> FloatArray:
+    """dm_a/dx = ½ ρ π s s' [kg/m²]."""
+    return 0.5 * p.density * math.pi * section_depth(x, p) * section_depth_slope(x, p)
+
+
+def link_quadrature(p: TailParameters, nodes_per_link: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Gauss-Legendre nodes x [m], weights [m] and link index (0..3) on each link [X_i, X_{i+1}]."""
+    if nodes_per_link < 1:
+        raise ValueError(f"nodes_per_link must be >= 1, got {nodes_per_link}")
+    xi, wi = np.polynomial.legendre.leggauss(nodes_per_link)
+    st = np.asarray(p.stations)
+    half = 0.5 * np.diff(st)
+    mid = 0.5 * (st[1:] + st[:-1])
+    x = (mid[:, None] + half[:, None] * xi[None, :]).ravel()
+    w = (half[:, None] * wi[None, :]).ravel()
+    seg = np.repeat(np.arange(N_LINKS), nodes_per_link)
+    return x, w, seg
+
+
+def deflection_basis(x: ArrayLike, p: TailParameters) -> tuple[FloatArray, FloatArray]:
+    """J(x) = max(x − X_k, 0) [m] and J'(x) = step(x − X_k) [-], each of shape (..., 4).
+
+    h(x) = J(x)·q is the small-angle lateral deflection of the chain (REFERENCE A2). J' is taken as the
+    right limit at a joint (the slope of the downstream link).
+    """
+    x = np.asarray(x, dtype=float)[..., None]
+    xk = np.asarray(p.joint_positions)
+    return np.maximum(x - xk, 0.0), (x >= xk).astype(float)
+
+
+class PeriodMeans(NamedTuple):
+    """Period averages of the propulsive quantities."""
+
+    thrust: float  # T̄ [N]
+    power: float  # P̄ [W]
+    efficiency: float  # η = T̄ U / P̄ [-]
+
+
+# ---- discrete linkage model -----------------------------------------------------------------------
+class DiscreteLighthill:
+    """Discrete-linkage Lighthill model of the tail (REFERENCE A2): Λ, Ω(U), Θ(U) and derived loads.
+
+    The strip integrals are computed once in the constructor (exact Gauss-Legendre quadrature per link,
+    module docstring); :meth:`matrices` only scales Ω₁ by U and Θ₂ by U². Every load function accepts
+    arrays with a trailing axis of 4 (one state, or a time series of shape (n, 4)).
+    """
+
+    def __init__(self, p: TailParameters, nodes_per_link: int = 5) -> None:
+        self.params = p
+        x, w, seg = link_quadrature(p, nodes_per_link)
+        ma = added_mass_per_length(x, p)
+        j, jp = deflection_basis(x, p)
+        wm = (w * ma)[:, None]
+        lam = (wm * j).T @ j
+        a = (wm * j).T @ jp  # ∫ m_a J J'ᵀ
+        s = (wm * jp).T @ jp  # ∫ m_a J' J'ᵀ
+        self.length = p.length
+        self.added_mass_te = float(added_mass_per_length(p.length, p))  # m_a(L) [kg/m]
+        self.joint_positions = np.asarray(p.joint_positions)
+        self.arm_te = p.length - self.joint_positions  # J(L) [m]
+        self.Lambda: FloatArray = 0.5 * (lam + lam.T)
+        self.Omega1: FloatArray = a - a.T + self.added_mass_te * np.outer(self.arm_te, self.arm_te)
+        self.Theta2: FloatArray = self.added_mass_te * np.outer(self.arm_te, np.ones(N_LINKS)) - s
+        # per-link momentum integrals for the lateral forces: row i = ∫_{link i} m_a J dx, ∫ m_a J' dx
+        self._link_m1 = np.zeros((N_LINKS, N_LINKS))
+        self._link_m0 = np.zeros((N_LINKS, N_LINKS))
+        for i in range(N_LINKS):
+            on = seg == i
+            self._link_m1[i] = (w[on] * ma[on]) @ j[on]
+            self._link_m0[i] = (w[on] * ma[on]) @ jp[on]
+        self._ma_joint = added_mass_per_length(self.joint_positions, p)  # m_a(X_k)
+        # J(X_k) rows and the upstream slope J'(X_k^-) rows (strictly upstream joints only)
+        self._arm_joint = np.maximum(self.joint_positions[:, None] - self.joint_positions[None, :], 0.0)
+        self._slope_joint_upstream = (self.joint_positions[:, None] > self.joint_positions[None, :]).astype(float)
+        self._speed_cache: tuple[float, FloatArray, FloatArray] = (math.nan, self.Omega1, self.Theta2)
+
+    # -- strip properties
+    def added_mass_per_length(self, x: ArrayLike) -> FloatArray:
+        """m_a(x) = ¼ ρ π s(x)² [kg/m]."""
+        return added_mass_per_length(x, self.params)
+
+    def added_mass_of_links(self) -> FloatArray:
+        """∫_{link i} m_a dx [kg] for each link (the caudal fin's ≈ 28 kg, REFERENCE A5)."""
+        return self._link_m0.diagonal().copy()
+
+    # -- matrices
+    def matrices(self, U: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(Λ [kg m²], Ω = U Ω₁ [kg m²/s], Θ = U² Θ₂ [N m/rad]) at forward speed U [m/s].
+
+        The scaled pair for the last U is cached (runs usually hold U constant); do not modify them.
+        """
+        cache = self._speed_cache
+        if cache[0] != U:
+            U = float(U)
+            cache = (U, U * self.Omega1, (U * U) * self.Theta2)
+            self._speed_cache = cache
+        return self.Lambda, cache[1], cache[2]
+
+    # -- joint loads
+    def velocity_position_loads(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
+        """−(Ω q̇ + Θ q) [N m]: the load the hydrodynamics FMU sends to the plant (REFERENCE A6).
+
+        The added-mass part −Λ q̈ travels with the plant's inertia (REFERENCE A5).
+        """
+        _, om, th = self.matrices(U)
+        return -(np.asarray(qd, dtype=float) @ om.T + np.asarray(q, dtype=float) @ th.T)
+
+    def added_mass_loads(self, qdd: ArrayLike) -> FloatArray:
+        """−Λ q̈ [N m]."""
+        return -(np.asarray(qdd, dtype=float) @ self.Lambda)
+
+    def joint_loads(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> FloatArray:
+        """Q = −(Λ q̈ + Ω q̇ + Θ q) [N m], the generalised hydrodynamic joint torques (all three terms)."""
+        return self.added_mass_loads(qdd) + self.velocity_position_loads(q, qd, U)
+
+    # -- kinematics at the trailing edge
+    def trailing_edge_kinematics(self, q: ArrayLike, qd: ArrayLike, U: float) -> tuple[FloatArray, ...]:
+        """(h_t, h_x, w) at x = L: lateral velocity J(L)·q̇ [m/s], slope θ_L = Σ q [rad], w [m/s]."""
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        ht = qd @ self.arm_te
+        hx = q.sum(axis=-1)
+        return ht, hx, ht + U * hx
+
+    def thrust(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
+        """Lighthill thrust at the TE, T = m_a(L)(h_t w − ½ w²) [N] (positive forward, REFERENCE A2).
+
+        Its period mean is T̄ = ½ m_a(L) ⟨h_t² − U² θ_L²⟩ (the two are equal pointwise here).
+        """
+        ht, _, w = self.trailing_edge_kinematics(q, qd, U)
+        return self.added_mass_te * (ht * w - 0.5 * w * w)
+
+    def power(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
+        """q̇ᵀ(Ω q̇ + Θ q) [W]: power the actuators deliver against the velocity/position loads.
+
+        The added-mass part q̇ᵀ Λ q̈ = d/dt(½ q̇ᵀ Λ q̇) is omitted (zero mean over a period).
+        """
+        return -np.sum(np.asarray(qd, dtype=float) * self.velocity_position_loads(q, qd, U), axis=-1)
+
+    def trailing_edge_power(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
+        """Lighthill's working rate at the TE, U m_a(L) w h_t [W]; same period mean as :meth:`power`."""
+        ht, _, w = self.trailing_edge_kinematics(q, qd, U)
+        return U * self.added_mass_te * w * ht
+
+    def froude_efficiency(self, q: ArrayLike, qd: ArrayLike, U: float) -> PeriodMeans:
+        """(T̄, P̄, η = T̄ U / P̄) from a state history sampled uniformly over whole periods.
+
+        ``q``, ``qd`` have shape (n, 4) at t_0 + m T/n, m = 0..n−1 (end point excluded), so plain means are
+        the exact period averages of trigonometric polynomials of degree < n.
+        """
+        t_mean = float(np.mean(self.thrust(q, qd, U)))
+        p_mean = float(np.mean(self.power(q, qd, U)))
+        eta = t_mean * U / p_mean if p_mean != 0.0 else math.nan
+        return PeriodMeans(t_mean, p_mean, eta)
+
+    # -- lateral forces on links and hull
+    def link_lateral_forces(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> FloatArray:
+        """Lateral force F_i [N] of the strip forces on each link i, shape (..., 4).
+
+        F_i = −d/dt ∫_{link i} m_a w dx − U [(m_a w)(X_{i+1}⁻) − (m_a w)(X_i⁻)], i.e. the distributed
+        strip force on the link plus the concentrated force at its leading joint (the corner the water
+        turns there, −U² m_a(X_i) q_i); the ahead-of-the-bridge value w(0⁻) = 0 (hull straight). The sum
+        over links is the total lateral strip force; link 4 is the caudal fin's lateral load.
+        """
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        qdd = np.asarray(qdd, dtype=float)
+        momentum_rate = qdd @ self._link_m1.T + U * (qd @ self._link_m0.T)
+        # (m_a w) just upstream of each joint X_1..X_4, then at the TE
+        w_joint = qd @ self._arm_joint.T + U * (q @ self._slope_joint_upstream.T)
+        flux_in = self._ma_joint * w_joint
+        _, _, w_te = self.trailing_edge_kinematics(q, qd, U)
+        flux_out = np.concatenate((flux_in[..., 1:], (self.added_mass_te * w_te)[..., None]), axis=-1)
+        return -momentum_rate - U * (flux_out - flux_in)
+
+    def hull_side_force_and_yaw_moment(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float
+    ) -> tuple[FloatArray, FloatArray]:
+        """(F_y [N], N_z [N m]): the strip forces summed and their moment about joint 1 (z up, x aft).
+
+        F_y = −d/dt ∫₀ᴸ m_a w dx − U m_a(L) w(L); N_z = ∫ x f dx = Q_1 (the generalised load of q1, since
+        J_1 = x). This is the hydrodynamic load the tail passes to the hull through the bridge; the
+        tail's own inertia reaction is not included.
+        """
+        forces = self.link_lateral_forces(q, qd, qdd, U)
+        return forces.sum(axis=-1), self.joint_loads(q, qd, qdd, U)[..., 0]
+
+    def fin_lateral_load(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> tuple[FloatArray, FloatArray]:
+        """(F [N], M [N m]): lateral strip force on the caudal fin (link 4) and its moment about joint 4."""
+        return self.link_lateral_forces(q, qd, qdd, U)[..., 3], self.joint_loads(q, qd, qdd, U)[..., 3]
+
+
+# ---- passive stability and added-mass ratio --------------------------------------------------------
+def passive_state_matrix(p: TailParameters, U: float, hydro: DiscreteLighthill | None = None) -> FloatArray:
+    """A (8, 8) of the passive linear tail ẋ = A x, x = [q, q̇]: (H(0) + Λ) q̈ + Ω q̇ + Θ q = 0."""
+    hydro = DiscreteLighthill(p) if hydro is None else hydro
+    lam, om, th = hydro.matrices(U)
+    m = linear_inertia_matrix(p) + lam
+    a = np.zeros((2 * N_LINKS, 2 * N_LINKS))
+    a[:N_LINKS, N_LINKS:] = np.eye(N_LINKS)
+    a[N_LINKS:, :N_LINKS] = -np.linalg.solve(m, th)
+    a[N_LINKS:, N_LINKS:] = -np.linalg.solve(m, om)
+    return a
+
+
+def passive_eigenvalues(p: TailParameters, U: float, hydro: DiscreteLighthill | None = None) -> FloatArray:
+    """Eigenvalues [1/s] of :func:`passive_state_matrix`, sorted by real part (REFERENCE A2)."""
+    ev = np.linalg.eigvals(passive_state_matrix(p, U, hydro))
+    return ev[np.argsort(ev.real)]
+
+
+def added_mass_ratio(p: TailParameters, hydro: DiscreteLighthill | None = None) -> float:
+    """Spectral radius of H(0)⁻¹ Λ [-] (REFERENCE A5: the coupling-iteration amplification factor)."""
+    hydro = DiscreteLighthill(p) if hydro is None else hydro
+    return float(np.max(np.abs(np.linalg.eigvals(np.linalg.solve(linear_inertia_matrix(p), hydro.Lambda)))))
+
+
+# ---- continuous model ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SpineWave:
+    """Travelling spine wave y(x, t) = (c1 x + c2 x²) sin(k x − ω t) [m] (slide "System Modeling - Tail").
+
+    Defaults are REFERENCE A2 **estimates**: c1 ≈ 0.12, c2 ≈ −3·10⁻⁴ in⁻¹ (x in inches from joint 1),
+    λ = 109.2 in (documents, at 0.93 Hz); the frequency defaults to the reference trajectory's 1 Hz.
+    """
+
+    c1: float = 0.12  # [-], estimate
+    c2: float = -3.0e-4 / INCH  # [1/m], estimate
+    wavelength: float = 109.2 * INCH  # [m], documents
+    frequency: float = 1.0  # [Hz]
+
+    @property
+    def k(self) -> float:
+        """Wavenumber 2π/λ [rad/m]."""
+        return 2.0 * math.pi / self.wavelength
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency 2π f [rad/s]."""
+        return 2.0 * math.pi * self.frequency
+
+    def derivatives(self, x: ArrayLike, t: ArrayLike) -> dict[str, FloatArray]:
+        """y and its partial derivatives y_t, y_tt, y_x, y_xt, y_xx at broadcast (x, t)."""
+        x = np.asarray(x, dtype=float)
+        t = np.asarray(t, dtype=float)
+        k, om = self.k, self.omega
+        amp = self.c1 * x + self.c2 * x * x
+        damp = self.c1 + 2.0 * self.c2 * x
+        ddamp = 2.0 * self.c2
+        ph = k * x - om * t
+        s, c = np.sin(ph), np.cos(ph)
+        return {
+            "y": amp * s,
+            "y_t": -om * amp * c,
+            "y_tt": -om * om * amp * s,
+            "y_x": damp * s + k * amp * c,
+            "y_xt": -om * (damp * c - k * amp * s),
+            "y_xx": ddamp * s + 2.0 * k * damp * c - k * k * amp * s,
+        }
+
+    def chord_joint_angles(self, p: TailParameters, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Relative joint angles (q, q̇, q̈), each (n, 4), of the chain whose joints lie on the wave.
+
+        Small angles: link angle θ_i = (y(X_{i+1}) − y(X_i)) / l_i, q_i = θ_i − θ_{i−1}, θ_0 = 0 (hull).
+        This isolates the discretisation effect of four rigid links from the choice of trajectory.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        d = self.derivatives(np.asarray(p.stations)[None, :], t[:, None])
+        lengths = np.asarray(p.link_lengths)
+        out = []
+        for key in ("y", "y_t", "y_tt"):
+            theta = np.diff(d[key], axis=1) / lengths
+            out.append(np.diff(theta, axis=1, prepend=0.0))
+        return out[0], out[1], out[2]
+
+
+def continuous_joint_loads(
+    p: TailParameters, wave: SpineWave, t: ArrayLike, U: float, nodes_per_link: int = 24
+) -> FloatArray:
+    """Joint torques Q_j(t) = ∫_{X_j}^{L} f (x − X_j) dx [N m] of the continuous model, shape (n, 4).
+
+    f = −(∂t + U ∂x)(m_a w) = −m_a w_t − U (m_a' w + m_a w_x), w = y_t + U y_x, on the smooth spine
+    wave (no concentrated forces). Gauss-Legendre per link (the integrand is smooth on each link; the
+    node count is checked for convergence in the tests).
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    x, w, _ = link_quadrature(p, nodes_per_link)
+    ma = added_mass_per_length(x, p)
+    dma = added_mass_per_length_slope(x, p)
+    d = wave.derivatives(x[None, :], t[:, None])
+    wrel = d["y_t"] + U * d["y_x"]
+    wrel_t = d["y_tt"] + U * d["y_xt"]
+    wrel_x = d["y_xt"] + U * d["y_xx"]
+    f = -ma * wrel_t - U * (dma * wrel + ma * wrel_x)  # (n, nodes)
+    arm, _ = deflection_basis(x, p)  # (nodes, 4)
+    return (f * w) @ arm

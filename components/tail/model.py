@@ -1,0 +1,96 @@
+"""The combined tail model (REFERENCE A2 "Combined Model"; slide "Combined Model"):
+
+    (H(q) + Λ) q̈ + c(q, q̇) + Ω q̇ + Θ q = τ_total                                   [N m]
+
+H, c from :mod:`.rigid` (linear model: H(0), c = 0), Λ, Ω, Θ from :class:`.lighthill.DiscreteLighthill`.
+One class serves the plant (true parameters), the monolithic reference and the controller's internal
+model (perturbed parameters); every formula lives once, here or in the modules it imports.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import lapack
+
+from .lighthill import DiscreteLighthill
+from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
+from .rigid import inertia_and_coriolis, inertia_matrix, linear_inertia_matrix
+
+FloatArray = NDArray[np.float64]
+
+
+def solve_spd(a: ArrayLike, b: ArrayLike) -> FloatArray:
+    """x with a x = b for a symmetric positive definite ``a`` (LAPACK dposv, Cholesky; a few µs at 4×4).
+
+    Falls back to LU (``numpy.linalg.solve``) if ``a`` is not positive definite.
+    """
+    _, x, info = lapack.dposv(a, b)
+    if info != 0:
+        return np.linalg.solve(a, b)
+    return x
+
+
+class TailModel:
+    """Rigid chain + discrete Lighthill hydrodynamics.
+
+    Args:
+        params: link and water parameters (the controller's model uses e.g. ``DEFAULT_TAIL.scaled(0.75)``).
+        linear: linear rigid model of the documents (H(0), no Coriolis); hydrodynamics are linear anyway.
+        hydro: precomputed :class:`DiscreteLighthill` for ``params`` (built if omitted).
+    """
+
+    def __init__(
+        self,
+        params: TailParameters = DEFAULT_TAIL,
+        linear: bool = False,
+        hydro: DiscreteLighthill | None = None,
+    ) -> None:
+        self.params = params
+        self.linear = bool(linear)
+        self.hydro = DiscreteLighthill(params) if hydro is None else hydro
+        if self.hydro.params != params:
+            raise ValueError("TailModel: hydro was built for different parameters than params")
+        self._h_linear = linear_inertia_matrix(params)
+
+    def __repr__(self) -> str:
+        return f"TailModel(linear={self.linear}, params={self.params!r})"
+
+    def scaled(self, factor: float) -> TailModel:
+        """Model with every mass, inertia and ρ times ``factor`` (the ±25 % model-error tests)."""
+        return TailModel(self.params.scaled(factor), linear=self.linear)
+
+    def rigid_terms(self, q: ArrayLike, qd: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """(H [kg m²], c [N m]); (H(0), 0) for the linear model."""
+        if self.linear:
+            return self._h_linear.copy(), np.zeros(N_LINKS)
+        return inertia_and_coriolis(q, qd, self.params)
+
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """M(q) = H(q) + Λ [kg m²]."""
+        h = self._h_linear if self.linear else inertia_matrix(q, self.params)  # h + Λ below is a new array
+        return h + self.hydro.Lambda
+
+    def bias(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
+        """c(q, q̇) + Ω q̇ + Θ q [N m] (everything but the acceleration terms)."""
+        _, c = self.rigid_terms(q, qd)
+        return c - self.hydro.velocity_position_loads(q, qd, U)
+
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> FloatArray:
+        """τ_total = (H + Λ) q̈ + c + Ω q̇ + Θ q [N m] for one state."""
+        h, c = self.rigid_terms(q, qd)
+        return (h + self.hydro.Lambda) @ np.asarray(qdd, dtype=float) + c - self.hydro.velocity_position_loads(q, qd, U)
+
+    def rigid_acceleration(self, q: ArrayLike, qd: ArrayLike, tau_in: ArrayLike, added_mass: ArrayLike) -> FloatArray:
+        """q̈ [rad/s²] from (H(q) + Λ) q̈ = τ_in − c(q, q̇), Λ = ``added_mass`` given [kg m²].
+
+        The plant FMU's form: it receives Λ from the hydrodynamics FMU and the velocity/position
+        loads −(Ω q̇ + Θ q) as part of ``tau_in`` (REFERENCE A5/A6).
+        """
+        h, c = self.rigid_terms(q, qd)
+        return solve_spd(h + np.asarray(added_mass, dtype=float), np.asarray(tau_in, dtype=float) - c)
+
+    def acceleration(self, q: ArrayLike, qd: ArrayLike, tau_total: ArrayLike, U: float) -> FloatArray:
+        """q̈ [rad/s²] from (H + Λ) q̈ = τ_total − c − Ω q̇ − Θ q (τ_total: actuators + external)."""
+        tau_in = np.asarray(tau_total, dtype=float) + self.hydro.velocity_position_loads(q, qd, U)
+        return self.rigid_acceleration(q, qd, tau_in, self.hydro.Lambda)

@@ -1,0 +1,210 @@
+"""Rigid dynamics of the four-link tail (REFERENCE A1; slides "Tail Rigid Dynamics", "System Modeling").
+
+Planar chain in the horizontal plane (no gravity), base (the "bridge", joint 1) fixed to the hull,
+relative joint angles q1..q4 [rad]. Absolute link angles θ_i = q_1 + … + q_i, joint points
+p_1 = 0, p_{i+1} = p_i + l_i e(θ_i) with e(θ) = (cos θ, sin θ); x aft along the straight tail, y lateral.
+Link centre of mass g_i = p_i + c_i e(θ_i).
+
+Lagrange (slide "Tail Rigid Dynamics"):
+
+    E_T = ½ Σ_i ( m_i q̇ᵀ J_L,iᵀ J_L,i q̇ + I_i q̇ᵀ J_A,iᵀ J_A,i q̇ ) = ½ q̇ᵀ H(q) q̇
+    τ_i = Σ_j H_ij q̈_j + Σ_jk h_ijk q̇_j q̇_k,   h_ijk = ∂H_ij/∂q_k − ½ ∂H_jk/∂q_i
+
+Closed form used here (exact, no symbolic engine). With L_{i,a} = l_a for a < i and L_{i,i} = c_i,
+g_i − p_j = Σ_{a=j..i} L_{i,a} e(θ_a), so
+
+    H_jk(q) = H⁰_jk + Σ_{a>b} B^{ab}_jk cos(θ_a − θ_b),     θ_a − θ_b = q_{b+1} + … + q_a
+    H⁰_jk   = Σ_{i ≥ max(j,k)} [ I_i + m_i Σ_{a=max(j,k)..i} L_{i,a}² ]
+    B^{ab}_jk = Σ_{i ≥ a} m_i L_{i,a} L_{i,b} ( [j ≤ a][k ≤ b] + [j ≤ b][k ≤ a] )
+
+(six pairs (a, b); H depends on q2..q4 only). The derivative is
+∂H/∂q_m = −Σ_{a>b} B^{ab} sin(θ_a − θ_b) D^{ab}_m with D^{ab}_m = [b < m ≤ a], and the Coriolis /
+centrifugal vector follows in closed form from it (see :func:`coriolis_vector`). The constant
+coefficients are computed once per :class:`TailParameters` (cached). SI units throughout:
+H [kg m²], c and τ [N m].
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .parameters import N_LINKS, TailParameters
+
+FloatArray = NDArray[np.float64]
+
+# Link pairs (a, b), a > b, 0-based; their relative angle θ_a − θ_b = q_{b+1} + … + q_a (0-based q).
+PAIRS: tuple[tuple[int, int], ...] = ((1, 0), (2, 1), (3, 2), (2, 0), (3, 1), (3, 0))
+
+
+class _Coefficients:
+    """Constant coefficients of the closed form (module docstring), for one parameter set.
+
+    H0 (4,4), B (6,4,4), D (6,4); W (6,4,4,4) with W[p, j, k, i] = ½ D^p_i B^p_jk − B^p_ij D^p_k, so
+    that c_i = Σ_p sin φ_p Σ_jk W[p, j, k, i] q̇_j q̇_k, stored as a (24, 16) matrix over (p j, k i).
+    """
+
+    __slots__ = ("B", "B_flat", "D", "H0", "H0_flat", "W_flat")
+
+    def __init__(self, p: TailParameters) -> None:
+        n = N_LINKS
+        npairs = len(PAIRS)
+        m = p.masses
+        inertia = p.link_inertias
+        lengths = p.link_lengths
+        com = p.com_distances
+
+        def arm(i: int, a: int) -> float:  # L_{i,a}
+            return com[i] if a == i else lengths[a]
+
+        h0 = np.zeros((n, n))
+        for j in range(n):
+            for k in range(n):
+                lo = max(j, k)
+                h0[j, k] = sum(inertia[i] + m[i] * sum(arm(i, a) ** 2 for a in range(lo, i + 1)) for i in range(lo, n))
+        b = np.zeros((npairs, n, n))
+        d = np.zeros((npairs, n))
+        for ip, (a, bb) in enumerate(PAIRS):
+            weight = sum(m[i] * arm(i, a) * arm(i, bb) for i in range(a, n))
+            for j in range(n):
+                for k in range(n):
+                    b[ip, j, k] = weight * ((j <= a and k <= bb) + (j <= bb and k <= a))
+            d[ip, bb + 1 : a + 1] = 1.0
+        w = 0.5 * np.einsum("pi,pjk->pjki", d, b) - np.einsum("pij,pk->pjki", b, d)
+        self.H0 = h0
+        self.H0_flat = h0.ravel()
+        self.B = b
+        self.B_flat = b.reshape(npairs, n * n)
+        self.D = d
+        self.W_flat = w.reshape(npairs * n, n * n)
+
+
+@lru_cache(maxsize=64)
+def _coefficients(p: TailParameters) -> _Coefficients:
+    return _Coefficients(p)
+
+
+def _pair_angles(q: ArrayLike) -> tuple[float, ...]:
+    """The six relative angles φ_p = θ_a − θ_b in the order of :data:`PAIRS`."""
+    q2, q3, q4 = float(q[1]), float(q[2]), float(q[3])  # type: ignore[index]
+    return (q2, q3, q4, q2 + q3, q3 + q4, q2 + q3 + q4)
+
+
+def _cos(q: ArrayLike) -> FloatArray:
+    return np.array([math.cos(a) for a in _pair_angles(q)])
+
+
+def _sin(q: ArrayLike) -> FloatArray:
+    return np.array([math.sin(a) for a in _pair_angles(q)])
+
+
+def _inertia(k: _Coefficients, cs: FloatArray) -> FloatArray:
+    """H = H⁰ + Σ_p cos φ_p B^p."""
+    return (k.H0_flat + cs @ k.B_flat).reshape(N_LINKS, N_LINKS)
+
+
+def _coriolis(k: _Coefficients, sn: FloatArray, qd: FloatArray) -> FloatArray:
+    """c_i = Σ_k q̇_k G_ki with G_ki = Σ_pj sin φ_p q̇_j W[p, j, k, i]."""
+    return qd @ ((sn[:, None] * qd).ravel() @ k.W_flat).reshape(N_LINKS, N_LINKS)
+
+
+def inertia_matrix(q: ArrayLike, p: TailParameters) -> FloatArray:
+    """H(q) [kg m²], (4, 4), symmetric positive definite (REFERENCE A1, closed form above)."""
+    return _inertia(_coefficients(p), _cos(q))
+
+
+def inertia_matrix_gradient(q: ArrayLike, p: TailParameters) -> FloatArray:
+    """dH[i, j, k] = ∂H_ij/∂q_k [kg m² / rad], shape (4, 4, 4).
+
+    ∂H/∂q_m = −Σ_{a>b} B^{ab} sin(θ_a − θ_b) [b < m ≤ a]; the slice dH[:, :, 0] is zero.
+    """
+    k = _coefficients(p)
+    return -np.einsum("p,pij,pk->ijk", _sin(q), k.B, k.D)
+
+
+def coriolis_vector(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> FloatArray:
+    """Coriolis / centrifugal torques c_i = Σ_jk h_ijk q̇_j q̇_k [N m] (slide "System Modeling").
+
+    h_ijk = ∂H_ij/∂q_k − ½ ∂H_jk/∂q_i. With the pair form of ∂H (module docstring):
+
+        c = −Σ_{a>b} sin(θ_a − θ_b) [ (B^{ab} q̇)(D^{ab}·q̇) − ½ D^{ab} (q̇ᵀ B^{ab} q̇) ]
+
+    evaluated with the precomputed tensor W (see ``_Coefficients``).
+    """
+    return _coriolis(_coefficients(p), _sin(q), np.asarray(qd, dtype=float))
+
+
+def inertia_and_coriolis(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> tuple[FloatArray, FloatArray]:
+    """(H(q), c(q, q̇)) in one call, sharing the trigonometry (what a plant right-hand side needs).
+
+    Same formulas as :func:`inertia_matrix` and :func:`coriolis_vector`.
+    """
+    k = _coefficients(p)
+    angles = _pair_angles(q)
+    cs = np.array([math.cos(a) for a in angles])
+    sn = np.array([math.sin(a) for a in angles])
+    return _inertia(k, cs), _coriolis(k, sn, np.asarray(qd, dtype=float))
+
+
+def christoffel_matrix(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> FloatArray:
+    """C_ij = Σ_k Γ_ijk q̇_k, Γ_ijk = ½(∂H_ij/∂q_k + ∂H_ik/∂q_j − ∂H_jk/∂q_i)  [kg m²/s].
+
+    C q̇ equals :func:`coriolis_vector` and Ḣ − 2C is skew-symmetric (REFERENCE A1).
+    """
+    dh = inertia_matrix_gradient(q, p)
+    qd = np.asarray(qd, dtype=float)
+    gamma = 0.5 * (dh + np.einsum("ikj->ijk", dh) - np.einsum("jki->ijk", dh))
+    return gamma @ qd
+
+
+def linear_inertia_matrix(p: TailParameters) -> FloatArray:
+    """H(0) [kg m²], the linear model's constant inertia (slide "Tail Rigid Dynamics": c neglected)."""
+    k = _coefficients(p)
+    return k.H0 + k.B.sum(axis=0)
+
+
+def kinetic_energy(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> float:
+    """E_T = ½ q̇ᵀ H(q) q̇ [J] (links plus entrained water; no added mass)."""
+    qd = np.asarray(qd, dtype=float)
+    return 0.5 * float(qd @ inertia_matrix(q, p) @ qd)
+
+
+def link_points(q: ArrayLike, p: TailParameters) -> FloatArray:
+    """Joint points p_1..p_4 and the trailing edge p_5 in the plane, shape (5, 2) [m]."""
+    q = np.asarray(q, dtype=float)
+    theta = np.cumsum(q)
+    steps = np.column_stack((np.cos(theta), np.sin(theta))) * np.asarray(p.link_lengths)[:, None]
+    return np.vstack((np.zeros((1, 2)), np.cumsum(steps, axis=0)))
+
+
+def point_position(q: ArrayLike, p: TailParameters, link: int, distance: float) -> FloatArray:
+    """Position (2,) [m] of the point on link ``link`` (1..4) at ``distance`` [m] from its joint."""
+    _check_link(link)
+    q = np.asarray(q, dtype=float)
+    theta = float(np.sum(q[:link]))
+    base = link_points(q, p)[link - 1]
+    return base + distance * np.array([math.cos(theta), math.sin(theta)])
+
+
+def point_jacobian(q: ArrayLike, p: TailParameters, link: int, distance: float) -> FloatArray:
+    """Translational Jacobian (2, 4) of a point on link ``link`` (1..4) at ``distance`` from its joint.
+
+    Column k ≤ link: ẑ × (r − p_k) = (−(r − p_k)_y, (r − p_k)_x); columns k > link are zero
+    (REFERENCE A1). A force F (2,) [N] at the point loads the joints with τ_ext = Jᵀ F [N m].
+    """
+    _check_link(link)
+    pts = link_points(q, p)
+    r = point_position(q, p, link, distance)
+    jac = np.zeros((2, N_LINKS))
+    arms = r[None, :] - pts[:link]
+    jac[0, :link] = -arms[:, 1]
+    jac[1, :link] = arms[:, 0]
+    return jac
+
+
+def _check_link(link: int) -> None:
+    if not isinstance(link, (int, np.integer)) or not 1 <= link <= N_LINKS:
+        raise ValueError(f"link must be an integer in 1..{N_LINKS}, got {link!r}")
