@@ -45,7 +45,8 @@ PACKAGE_ROOT = Path(biouuv.__file__).resolve().parent
 COMPONENTS_ROOT = Path(importlib.import_module("biouuv.components").__file__).resolve().parent
 BUILD_FORMAT = 1  # bump when the builder's output changes, so every FMU is rebuilt
 STAMP_NAME = "resources/biouuv_build.json"
-RUNTIME_REQUIREMENTS = ("numpy", "scipy")
+# import name → distribution name, where they differ
+DISTRIBUTIONS = {"yaml": "pyyaml", "control": "control", "sklearn": "scikit-learn"}
 
 
 # The pythonfmu entry module. pythonfmu 0.7.0's findClass() re-executes this file with the module's
@@ -149,6 +150,23 @@ def import_closure(module: str) -> dict[str, Path]:
                 if target.split(".")[0] == "biouuv" and _module_file(target) is not None:
                     pending.append(target)
     return closure
+
+
+def third_party_imports(closure: dict[str, Path]) -> list[str]:
+    """Distributions the bundled modules import (top-level names outside the standard library and ours)."""
+    found: set[str] = set()
+    for path in closure.values():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names: list[str] = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            for name in names:
+                top = name.split(".")[0]
+                if top not in sys.stdlib_module_names and top not in ("biouuv", "pythonfmu", "__future__"):
+                    found.add(DISTRIBUTIONS.get(top, top))
+    return sorted(found)
 
 
 def _rewrite_imports(source: str, path: Path, package: str) -> str:
@@ -383,7 +401,7 @@ def build_component(component: Component, out_dir: Path, force: bool = False) ->
         entry = f"{package}_entry"
         entry_module = package + "." + ".".join(_bundle_path(component.module).with_suffix("").parts)
         (staging / f"{entry}.py").write_text(ENTRY_TEMPLATE.format(name=component.name, module=entry_module), "utf-8")
-        (staging / "requirements.txt").write_text("\n".join(RUNTIME_REQUIREMENTS) + "\n", encoding="utf-8")
+        (staging / "requirements.txt").write_text("\n".join(third_party_imports(closure)) + "\n", encoding="utf-8")
         raw = staging / "raw"
         try:
             built = FmuBuilder.build_FMU(

@@ -169,10 +169,16 @@ _BASE_ATTRIBUTES = frozenset(
         "default_experiment",
         "_index",
         "_vector_index",
+        "_vector_slice",
         "_feedthrough_inputs",
         "_parameter_refs",
+        "_set_kinds",
     }
 )
+
+
+# what setting a variable implies (see BiouuvSlave._set)
+_PLAIN, _FEEDTHROUGH_INPUT, _PARAMETER = 0, 1, 2
 
 
 class ComponentError(Exception):
@@ -214,7 +220,17 @@ class BiouuvSlave(Fmi2Slave):
                 self._vector_index.setdefault(base, []).append(ref)
             self.values.append(_CAST[var.type](var.start))
             self._register(ref, var)
+        # vector elements are declared consecutively (vector()/matrix()), so each vector is a slice
+        self._vector_slice: dict[str, tuple[int, int]] = {}
+        for base, refs in self._vector_index.items():
+            if refs != list(range(refs[0], refs[0] + len(refs))):
+                raise ValueError(f"{type(self).__name__}: the elements of vector '{base}' must be declared together")
+            self._vector_slice[base] = (refs[0], refs[0] + len(refs))
         self._parameter_refs = frozenset(ref for ref, var in enumerate(self.VARIABLES) if var.causality == "parameter")
+        self._set_kinds = [
+            _PARAMETER if var.causality == "parameter" else _FEEDTHROUGH_INPUT if var.name in feedthrough else _PLAIN
+            for var in self.VARIABLES
+        ]
 
     def _register(self, ref: int, var: Var) -> None:
         """Declare the variable to pythonfmu (it writes the XML; the builder completes it)."""
@@ -249,9 +265,8 @@ class BiouuvSlave(Fmi2Slave):
         ref = self._index.get(name)
         if ref is not None:
             return self.values[ref]
-        refs = self._vector_index[name]
-        values = self.values
-        return np.array([values[r] for r in refs], dtype=float)
+        start, stop = self._vector_slice[name]
+        return np.array(self.values[start:stop], dtype=float)
 
     def set(self, name: str, value: Any) -> None:
         """Set scalar ``name`` or every element of vector ``name`` (row-major for matrices)."""
@@ -259,9 +274,11 @@ class BiouuvSlave(Fmi2Slave):
         if ref is not None:
             self.values[ref] = value
             return
-        values = self.values
-        for r, v in zip(self._vector_index[name], np.ravel(value), strict=True):
-            values[r] = float(v)
+        start, stop = self._vector_slice[name]
+        flat = value.ravel().tolist() if isinstance(value, np.ndarray) else [float(v) for v in np.ravel(value)]
+        if len(flat) != stop - start:
+            raise ValueError(f"{name}: {len(flat)} values for {stop - start} elements")
+        self.values[start:stop] = flat
 
     def log_error(self, message: str) -> None:
         """Log ``message`` with status Error (shown by importers with logging on)."""
@@ -333,17 +350,19 @@ class BiouuvSlave(Fmi2Slave):
 
     def _set(self, vrs: Sequence[int], new: Sequence[Any], cast: type) -> None:
         values = self.values
-        feedthrough = self._feedthrough_inputs
-        variables = self.VARIABLES
+        kinds = self._set_kinds
+        stale = False
         for vr, value in zip(vrs, new, strict=False):
-            var = variables[vr]
-            if var.causality == "parameter":
+            kind = kinds[vr]
+            if kind == _PARAMETER:
+                var = self.VARIABLES[vr]
                 if var.variability == "fixed" and self._initialised:
                     raise ComponentError(f"fixed parameter {var.name} cannot change after initialisation")
                 self._needs_setup = self._needs_setup or not self._initialised
             values[vr] = cast(value)
-            if var.name in feedthrough or var.causality == "parameter":
-                self._outputs_stale = True
+            stale = stale or kind != _PLAIN
+        if stale:
+            self._outputs_stale = True
 
     def get_real(self, vrs: Sequence[int]) -> list[float]:
         return self._get(vrs)

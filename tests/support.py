@@ -66,3 +66,55 @@ def retarget_units(source: Path, target: Path, new_units: dict[str, str]) -> Pat
                 data = xml.encode()
             dst.writestr(info, data)
     return target
+
+
+def state_round_trip(fmu_path: Path, steps: int = 40, h: float = 1e-3, seed: int = 0) -> tuple[list, list]:
+    """Drive an FMU with random Real inputs, save its state, run on, restore, run the same again.
+
+    Returns (outputs after the first continuation, outputs after the replay): equal if the FMU state
+    captures everything (the builder's promise)."""
+    import numpy as np
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(fmu_path))
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(fmu_path)),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="roundtrip",
+    )
+    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
+    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    rng = np.random.default_rng(seed)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+
+    def drive(n0: int, n: int) -> list:
+        out = []
+        local = np.random.default_rng(n0)
+        for k in range(n0, n0 + n):
+            values = []
+            for var in inputs:
+                start = float(var.start or 0.0)
+                scale = 10.0 if var.name.startswith("Lambda") else 0.01
+                diagonal = var.name.startswith("Lambda") and var.name[7] == var.name[9]
+                values.append(start + (scale if diagonal else scale * 0.1) * local.uniform(-1, 1))
+            if inputs:
+                fmu.setReal([v.valueReference for v in inputs], values)
+            fmu.doStep(k * h, h)
+            out.append(tuple(fmu.getReal(outputs)))
+        return out
+
+    rng.uniform()
+    drive(0, steps)
+    state = fmu.getFMUstate()
+    first = drive(steps, steps)
+    fmu.setFMUstate(state)
+    again = drive(steps, steps)
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
+    return first, again

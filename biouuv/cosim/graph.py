@@ -15,6 +15,7 @@ Definitions used throughout the master:
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
@@ -122,11 +123,48 @@ def unit_conversion(src: VariableInfo, dst: VariableInfo) -> tuple[float, float]
     return f_src / f_dst, (o_src - o_dst) / f_dst
 
 
+def expand_indices(ref: SignalRef, descriptions: dict[str, FmuDescription]) -> dict[str, SignalRef]:
+    """``inst.q[*]`` → {"1": inst.q[1], "2": inst.q[2], ...} over the variables that exist ("i,j" for
+    matrices); a name without ``[*]`` → {"": itself}."""
+    if "[*]" not in ref.variable or ref.instance not in descriptions:
+        return {"": ref}
+    pattern = re.compile("^" + re.escape(ref.variable).replace(r"\[\*\]", r"\[([0-9, ]+)\]") + "$")
+    found = {}
+    for name in descriptions[ref.instance].variables:
+        m = pattern.match(name)
+        if m:
+            found[";".join(g.replace(" ", "") for g in m.groups())] = SignalRef(ref.instance, name)
+    return found
+
+
+def _expand_connections(scenario: Scenario, descriptions: dict[str, FmuDescription]) -> list[ConnectionSpec]:
+    """Connections with ``[*]`` on both ends become one connection per index present on both."""
+    out: list[ConnectionSpec] = []
+    for i, spec in enumerate(scenario.connections):
+        if "[*]" not in spec.source.variable and "[*]" not in spec.target.variable:
+            out.append(spec)
+            continue
+        sources = expand_indices(spec.source, descriptions)
+        targets = expand_indices(spec.target, descriptions)
+        if "" in sources or "" in targets:
+            raise scenario.error("use [*] on both ends of a connection, or on neither", spec.line, f"connections[{i}]")
+        if not sources or sorted(sources) != sorted(targets):
+            raise scenario.error(
+                f"{spec.source} and {spec.target} do not have the same indices "
+                f"({len(sources)} and {len(targets)} elements)",
+                spec.line,
+                f"connections[{i}]",
+            )
+        out.extend(ConnectionSpec(sources[k], targets[k], spec.line) for k in sources)
+    return out
+
+
 def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescription]) -> list[Connection]:
-    """Check and resolve every connection of ``scenario`` (causality, type, unit, inputs fed once)."""
+    """Check and resolve every connection of ``scenario`` (causality, type, unit, inputs fed once);
+    ``a.q[*] -> b.q[*]`` connects every index."""
     resolved: list[Connection] = []
     fed: dict[tuple[str, str], ConnectionSpec] = {}
-    for i, spec in enumerate(scenario.connections):
+    for i, spec in enumerate(_expand_connections(scenario, descriptions)):
         key = f"connections[{i}]"
         src = resolve_variable(scenario, descriptions, spec.source, spec.line, key)
         dst = resolve_variable(scenario, descriptions, spec.target, spec.line, key)

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from biouuv.components.demo.oscillator import Oscillator
 
+from biouuv.components.demo.oscillator import Oscillator
 from biouuv.slave import BiouuvSlave, Var
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from biouuv.components.demo.pid import PidGains, PidState
-
 from biouuv.slave import BiouuvSlave, Var
 
 

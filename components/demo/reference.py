@@ -15,9 +15,10 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from scipy.linalg import expm
+
 from biouuv.components.demo.oscillator import Oscillator
 from biouuv.components.demo.pid import PidGains, PidState
-from scipy.linalg import expm
 
 
 def coupled_transition(

@@ -86,16 +86,24 @@ class JointSensor:
         self.n_joints = int(n_joints)
         self._rng = np.random.default_rng(self.seed)
 
+    def draw_noise(self) -> FloatArray:
+        """One sample's unit noise in [−1, 1]: 4 angle draws then 4 rate draws (advances the generator)."""
+        return self._rng.uniform(-1.0, 1.0, 2 * self.n_joints)
+
+    def read(self, q: ArrayLike, qd: ArrayLike, noise: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """(q_meas, q̇_meas) for the true (q, q̇) with the unit noise of :meth:`draw_noise`."""
+        noise = np.asarray(noise, dtype=float)
+        return (
+            self.angle.quantise(q, noise[: self.n_joints]),
+            self.rate.quantise(qd, noise[self.n_joints :]),
+        )
+
     def measure(self, t: float, q: ArrayLike, qd: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """(q_meas [rad], q̇_meas [rad/s]) for the true (q, q̇); draws fresh noise at every call.
 
         ``t`` [s] is accepted for the FMU interface; the converters sample at every call.
         """
-        noise = self._rng.uniform(-1.0, 1.0, 2 * self.n_joints)
-        return (
-            self.angle.quantise(q, noise[: self.n_joints]),
-            self.rate.quantise(qd, noise[self.n_joints :]),
-        )
+        return self.read(q, qd, self.draw_noise())
 
     def get_state(self) -> dict[str, Any]:
         """Everything that changes between calls (the generator state), deep-copied."""

@@ -4,7 +4,9 @@ y = gain·u (direct feedthrough) and a step counter. From ``fail_time`` on, the 
 ``none``; ``raise`` (a Python exception inside do_step — the base class turns it into fmi2Discard with
 the traceback logged); ``nan`` (y becomes NaN); ``inf``; ``hang`` (do_step sleeps ``hang_seconds``,
 default practically forever); ``discard_once`` (the first step that reaches fail_time is discarded,
-later ones succeed, so a master that retries with a smaller step recovers).
+later ones succeed, so a master that retries with a smaller step recovers). The one-off discard is a
+transient failure, not model state: its flag is kept out of the FMU state, so a master that restores the
+state saved before the step and retries does not see the discard again.
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ class FaultInjector(BiouuvSlave):
         Var("y", "output", 0.0, "1", "gain·u (NaN/Inf after a nan/inf fault)", depends=("u",)),
         Var("steps", "output", 0, description="number of completed steps"),
     )
+
+    STATIC_ATTRIBUTES = ("discarded",)  # the one-off discard survives a state restore (see the docstring)
 
     def setup(self) -> None:
         self.faulty = False

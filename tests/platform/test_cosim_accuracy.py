@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from support import SCENARIOS
+
 from biouuv.components.demo.oscillator import Oscillator
 from biouuv.components.demo.pid import PidGains
 from biouuv.components.demo.reference import simulate_monolithic
-from support import SCENARIOS
-
 from biouuv.cosim.engine import RunOptions, run_scenario
 from biouuv.cosim.recorder import read_results
 from biouuv.scenario import load_scenario

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.linalg import solve_continuous_are
+
 from biouuv.components.tail import rigid
 from biouuv.components.tail.control import (
     DESIGN_SPEC_LIMITS,
@@ -15,9 +19,6 @@ from biouuv.components.tail.control import (
 )
 from biouuv.components.tail.parameters import DEFAULT_SPEED, DEFAULT_TAIL
 from biouuv.components.tail.trajectory import DEFAULT_TRAJECTORY
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from scipy.linalg import solve_continuous_are
 
 U = DEFAULT_SPEED
 MODEL = TailModel(DEFAULT_TAIL)

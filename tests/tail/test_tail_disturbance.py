@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from biouuv.components.tail import rigid
 from biouuv.components.tail.disturbance import DISTURBANCE_MOMENT, FinDisturbance, fin_centre_of_pressure
 from biouuv.components.tail.parameters import DEFAULT_TAIL
-
 from biouuv.units import INCH
 
 P = DEFAULT_TAIL

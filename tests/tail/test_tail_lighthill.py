@@ -8,11 +8,11 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
+
 from biouuv.components.tail import lighthill as lh
 from biouuv.components.tail.parameters import DEFAULT_SPEED, DEFAULT_TAIL
 from biouuv.components.tail.trajectory import DEFAULT_TRAJECTORY
-from scipy.integrate import quad
-
 from biouuv.units import INCH
 
 P = DEFAULT_TAIL

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
-from biouuv.components.tail.parameters import DEFAULT_SPEED, DEFAULT_TAIL, TailParameters
 
+from biouuv.components.tail.parameters import DEFAULT_SPEED, DEFAULT_TAIL, TailParameters
 from biouuv.units import FOOT, INCH
 
 

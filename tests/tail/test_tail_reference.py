@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
+
 from biouuv.components.tail.control import (
     DESIGN_SPEC_LIMITS,
     LOOSE_LIMITS,
@@ -16,7 +18,6 @@ from biouuv.components.tail.model import TailModel
 from biouuv.components.tail.parameters import DEFAULT_SPEED, DEFAULT_TAIL
 from biouuv.components.tail.reference import communication_times, simulate_monolithic
 from biouuv.components.tail.trajectory import DEFAULT_TRAJECTORY, ReferenceTrajectory
-from scipy.integrate import solve_ivp
 
 U = DEFAULT_SPEED
 PLANT = TailModel(DEFAULT_TAIL)

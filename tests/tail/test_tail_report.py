@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from biouuv.components.tail.report import EXPECTED, format_report, main, tail_report
 
 

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from biouuv.components.tail import rigid
-from biouuv.components.tail.model import TailModel
-from biouuv.components.tail.parameters import DEFAULT_TAIL, TailParameters
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
+
+from biouuv.components.tail import rigid
+from biouuv.components.tail.model import TailModel
+from biouuv.components.tail.parameters import DEFAULT_TAIL, TailParameters
 
 P = DEFAULT_TAIL
 angles = st.lists(st.floats(-np.pi, np.pi), min_size=4, max_size=4).map(np.array)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from biouuv.components.tail.sensor import ANGLE_CONVERTER, RATE_CONVERTER, Converter, JointSensor
 
 

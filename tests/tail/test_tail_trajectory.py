@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from biouuv.components.tail.trajectory import (
     DEFAULT_TRAJECTORY,
     ReferenceTrajectory,
     smoothstep5,
 )
-
 from biouuv.units import DEG
 
 TR = DEFAULT_TRAJECTORY

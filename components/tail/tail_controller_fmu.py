@@ -1,0 +1,92 @@
+"""FMU wrapper: ``TailController`` — computed-torque control with LQR gains from Bryson's rule (REFERENCE A3).
+
+τ = M̂(q)(q̈_ref + K_D ė + K_P e) + ĉ(q, q̇) + Ω̂ q̇ + Θ̂ q with e = q_ref − q (slides "Computed Torque",
+"Controller & Simulation"). The hats are the controller's own model, built from the same physics functions
+as the plant and the hydrodynamics FMUs (components/tail/model.py) with its own parameter values;
+``model_error`` multiplies every mass, inertia and the density in it (the documents' ±25 % tests), and
+``linear`` selects the linear rigid model (H(0), no Coriolis).
+
+The gains come from an LQR design on the per-joint error dynamics ë = v with Bryson's weights
+Q = diag(1/e_max², 1/ė_max²), R = 1/v_max², solved with python-control at initialisation. Defaults: the
+documents' design-spec limits e_max = 0.003 rad ("0.3 rad caudal max × 1 %"), ė_max = 0.019 rad/s, and
+v_max = 10 rad/s² — the largest error-correcting acceleration we allow beyond the feed-forward, about 1.5×
+the reference's own peak acceleration (caudal joint: 0.165 rad × (2π)² = 6.5 rad/s²), i.e. the actuators
+are asked for at most about twice the trajectory's demand. They give K_P = 3333 s⁻², K_D = 533 s⁻¹.
+"""
+
+from __future__ import annotations
+
+from biouuv.components.tail.control import bryson_lqr_gains, computed_torque
+from biouuv.components.tail.fmu_parameters import ALL_PARAMETERS, tail_parameters_from
+from biouuv.components.tail.model import TailModel
+from biouuv.components.tail.parameters import DEFAULT_SPEED, N_LINKS
+from biouuv.slave import BiouuvSlave, Var, vector
+
+_INPUTS = (*tuple(f"{n}[{i}]" for n in ("q", "qd", "q_ref", "qd_ref", "qdd_ref") for i in range(1, N_LINKS + 1)), "U")
+
+
+class TailController(BiouuvSlave):
+    """Computed-torque controller of the VCUUV tail with Bryson-rule LQR gains."""
+
+    VARIABLES = (
+        *ALL_PARAMETERS,
+        Var("e_max", "parameter", 0.003, "rad", "Bryson limit on the angle error (design spec)", min=1e-12),
+        Var("ed_max", "parameter", 0.019, "rad/s", "Bryson limit on the rate error (design spec)", min=1e-12),
+        Var("v_max", "parameter", 10.0, "rad/s2", "Bryson limit on the corrective acceleration", min=1e-12),
+        Var("model_error", "parameter", 1.0, "1", "factor on every mass, inertia and ρ of the model", min=1e-3),
+        Var("linear", "parameter", False, description="linear rigid model in the controller (H(0), no Coriolis)"),
+        *vector("q", N_LINKS, "input", unit="rad", description="measured angle of joint {i}"),
+        *vector("qd", N_LINKS, "input", unit="rad/s", description="measured rate of joint {i}"),
+        *vector("q_ref", N_LINKS, "input", unit="rad", description="reference angle of joint {i}"),
+        *vector("qd_ref", N_LINKS, "input", unit="rad/s", description="reference rate of joint {i}"),
+        *vector("qdd_ref", N_LINKS, "input", unit="rad/s2", description="reference acceleration of joint {i}"),
+        Var("U", "input", DEFAULT_SPEED, "m/s", "forward speed used by the model"),
+        *vector("tau", N_LINKS, "output", unit="N.m", depends=_INPUTS, description="actuator torque on joint {i}"),
+        *vector("e", N_LINKS, "output", unit="rad", depends=_INPUTS, description="q_ref − q (measured), joint {i}"),
+        *vector("ed", N_LINKS, "output", unit="rad/s", depends=_INPUTS, description="q̇_ref − q̇ (measured), joint {i}"),
+        *vector(
+            "tau_p",
+            N_LINKS,
+            "output",
+            unit="N.m",
+            depends=_INPUTS,
+            description="proportional effort M̂ K_P e, joint {i}",
+        ),
+        *vector(
+            "tau_d", N_LINKS, "output", unit="N.m", depends=_INPUTS, description="derivative effort M̂ K_D ė, joint {i}"
+        ),
+        *vector(
+            "tau_ff",
+            N_LINKS,
+            "output",
+            unit="N.m",
+            depends=_INPUTS,
+            description="feed-forward M̂ q̈_ref + ĉ + Ω̂ q̇ + Θ̂ q, joint {i}",
+        ),
+        Var("kp", "output", 0.0, "1/s2", "proportional gain K_P from the LQR"),
+        Var("kd", "output", 0.0, "1/s", "derivative gain K_D from the LQR"),
+    )
+    DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
+    STATIC_ATTRIBUTES = ("model",)
+
+    def setup(self) -> None:
+        params = tail_parameters_from(self).scaled(self.get("model_error"))
+        self.model = TailModel(params, linear=bool(self.get("linear")))
+        self.gains = bryson_lqr_gains(self.get("e_max"), self.get("ed_max"), self.get("v_max"))
+
+    def step(self, t: float, h: float) -> None:
+        """The control law is static: nothing to integrate."""
+
+    def compute_outputs(self, t: float) -> None:
+        kp, kd = self.gains
+        q, qd = self.get("q"), self.get("qd")
+        q_ref, qd_ref = self.get("q_ref"), self.get("qd_ref")
+        tau, parts = computed_torque(self.model, q, qd, q_ref, qd_ref, self.get("qdd_ref"), self.get("U"), kp, kd)
+        self.set("tau", tau)
+        self.set("e", q_ref - q)
+        self.set("ed", qd_ref - qd)
+        self.set("tau_p", parts.proportional)
+        self.set("tau_d", parts.derivative)
+        self.set("tau_ff", parts.feedforward)
+        self.set("kp", kp)
+        self.set("kd", kd)

@@ -1,0 +1,98 @@
+name: vcuuv_tracking
+description: >
+  VCUUV robot-tuna tail at U = 8 ft/s following the documents' 1 Hz joint trajectory under computed-torque
+  control with Bryson-rule LQR gains (design-spec limits 0.003 rad, 0.019 rad/s, v_max 10 rad/s2:
+  K_P = 3333, K_D = 533). Nonlinear rigid plant carrying the added mass, Lighthill hydrodynamics, exact
+  model in the controller, exact measurements. Checks on the true tracking error (plant minus trajectory)
+  from t = 2 s: the documents' specs (0.01 rad, mean 0.1 rad/s) and, reported beside them, the tighter
+  design spec (0.003 rad, mean 0.019 rad/s).
+experiment: {start: 0.0, stop: 10.0, step: 0.001}
+components:
+  traj:  {fmu: TailTrajectory}
+  plant: {fmu: TailPlant}
+  hydro: {fmu: TailHydrodynamics, start: {U: {value: 8.0, unit: ft/s}}}
+  ctrl:  {fmu: TailController, start: {U: {value: 8.0, unit: ft/s}}}
+connections:
+  - traj.q[*] -> ctrl.q_ref[*]
+  - traj.qd[*] -> ctrl.qd_ref[*]
+  - traj.qdd[*] -> ctrl.qdd_ref[*]
+  - plant.q[*] -> ctrl.q[*]
+  - plant.qd[*] -> ctrl.qd[*]
+  - ctrl.tau[*] -> plant.tau[*]
+  - plant.q[*] -> hydro.q[*]
+  - plant.qd[*] -> hydro.qd[*]
+  - plant.qdd[*] -> hydro.qdd[*]
+  - hydro.tau_hydro[*] -> plant.tau_hydro[*]
+  - hydro.Lambda[*] -> plant.Lambda[*]
+record:
+  - plant.q[*]
+  - plant.qd[*]
+  - traj.q[*]
+  - traj.qd[*]
+  - ctrl.tau[*]
+  - ctrl.e[*]
+  - ctrl.ed[*]
+  - ctrl.tau_p[*]
+  - ctrl.tau_d[*]
+  - ctrl.tau_ff[*]
+  - hydro.thrust
+  - hydro.power
+  - hydro.mean_thrust
+  - hydro.mean_power
+  - hydro.efficiency
+  - hydro.tau_amplitude[*]
+checks:
+  - name: position_error
+    signal: plant.q[*]
+    reference: traj.q[*]
+    after: 2.0
+    max_abs_error: 0.01
+  - name: velocity_error
+    signal: plant.qd[*]
+    reference: traj.qd[*]
+    after: 2.0
+    mean_abs_error: 0.1
+  - name: design_position_error
+    signal: plant.q[*]
+    reference: traj.q[*]
+    after: 2.0
+    max_abs_error: 0.003
+    required: false
+  - name: design_velocity_error
+    signal: plant.qd[*]
+    reference: traj.qd[*]
+    after: 2.0
+    mean_abs_error: 0.019
+    required: false
+  - name: mean_thrust
+    signal: hydro.mean_thrust
+    after: 3.0
+    mean_between: [20.0, 35.0]
+    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+plots:
+  - title: Joint torques
+    signals:
+      - ctrl.tau[*]
+    ylabel: in·lbf
+    scale: 8.850745791327183
+    file: torques_inlbf.png
+  - title: Position error seen by the controller (q_ref - q measured)
+    signals:
+      - ctrl.e[*]
+    ylabel: rad
+    file: position_error.png
+  - title: Velocity error seen by the controller
+    signals:
+      - ctrl.ed[*]
+    ylabel: rad/s
+    file: velocity_error.png
+  - title: Proportional control effort
+    signals:
+      - ctrl.tau_p[*]
+    ylabel: N·m
+    file: proportional_effort.png
+  - title: Derivative control effort
+    signals:
+      - ctrl.tau_d[*]
+    ylabel: N·m
+    file: derivative_effort.png
