@@ -36,7 +36,7 @@ case "${1:-}" in
   demo)
     setup
     .venv/bin/biouuv build
-    .venv/bin/biouuv run "${2:-scenarios/spring_pid.yaml}"
+    .venv/bin/biouuv run "${2:-scenarios/vcuuv_tracking.yaml}"
     ;;
   test)
     setup
