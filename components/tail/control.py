@@ -92,10 +92,10 @@ def computed_torque(
     qd = np.asarray(qd, dtype=float)
     e = np.asarray(q_ref, dtype=float) - q
     ed = np.asarray(qd_ref, dtype=float) - qd
-    m = model.mass_matrix(q)
+    m, bias = model.mass_matrix_and_bias(q, qd, U)
     prop = m @ (np.asarray(kp, dtype=float) * e)
     der = m @ (np.asarray(kd, dtype=float) * ed)
-    ff = m @ np.asarray(qdd_ref, dtype=float) + model.bias(q, qd, U)
+    ff = m @ np.asarray(qdd_ref, dtype=float) + bias
     return prop + der + ff, TorqueParts(prop, der, ff)
 
 

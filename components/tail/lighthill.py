@@ -110,6 +110,16 @@ class PeriodMeans(NamedTuple):
 
 
 # ---- discrete linkage model -----------------------------------------------------------------------
+class HydroLoads(NamedTuple):
+    """One state's hydrodynamic loads (:meth:`DiscreteLighthill.loads`)."""
+
+    velocity_position: FloatArray  # −(Ω q̇ + Θ q) [N m]
+    total: FloatArray  # −(Λ q̈ + Ω q̇ + Θ q) [N m]
+    thrust: float  # Lighthill thrust at the TE [N]
+    power: float  # q̇ᵀ(Ω q̇ + Θ q) [W]
+    link_forces: FloatArray  # lateral strip force per link [N]
+
+
 class DiscreteLighthill:
     """Discrete-linkage Lighthill model of the tail (REFERENCE A2): Λ, Ω(U), Θ(U) and derived loads.
 
@@ -185,6 +195,20 @@ class DiscreteLighthill:
     def joint_loads(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> FloatArray:
         """Q = −(Λ q̈ + Ω q̇ + Θ q) [N m], the generalised hydrodynamic joint torques (all three terms)."""
         return self.added_mass_loads(qdd) + self.velocity_position_loads(q, qd, U)
+
+    def loads(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> HydroLoads:
+        """Everything the hydrodynamics FMU publishes for one state, each formula evaluated once:
+        the same values as :meth:`velocity_position_loads`, :meth:`joint_loads`, :meth:`thrust`,
+        :meth:`power` and :meth:`link_lateral_forces` (the hull force is their sum, the fin's is link 4's,
+        the hull yaw moment is the joint-1 load)."""
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        vp = self.velocity_position_loads(q, qd, U)
+        total = vp + self.added_mass_loads(qdd)
+        ht, _, w = self.trailing_edge_kinematics(q, qd, U)
+        thrust = float(self.added_mass_te * (ht * w - 0.5 * w * w))
+        power = float(-(qd @ vp))
+        return HydroLoads(vp, total, thrust, power, self.link_lateral_forces(q, qd, qdd, U))
 
     # -- kinematics at the trailing edge
     def trailing_edge_kinematics(self, q: ArrayLike, qd: ArrayLike, U: float) -> tuple[FloatArray, ...]:

@@ -71,6 +71,11 @@ class TailModel:
         h = self._h_linear if self.linear else inertia_matrix(q, self.params)  # h + Λ below is a new array
         return h + self.hydro.Lambda
 
+    def mass_matrix_and_bias(self, q: ArrayLike, qd: ArrayLike, U: float) -> tuple[FloatArray, FloatArray]:
+        """(M(q) = H + Λ, c + Ω q̇ + Θ q) sharing one evaluation of H and c (what computed torque needs)."""
+        h, c = self.rigid_terms(q, qd)
+        return h + self.hydro.Lambda, c - self.hydro.velocity_position_loads(q, qd, U)
+
     def bias(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
         """c(q, q̇) + Ω q̇ + Θ q [N m] (everything but the acceleration terms)."""
         _, c = self.rigid_terms(q, qd)

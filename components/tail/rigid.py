@@ -194,14 +194,23 @@ def point_jacobian(q: ArrayLike, p: TailParameters, link: int, distance: float) 
 
     Column k ≤ link: ẑ × (r − p_k) = (−(r − p_k)_y, (r − p_k)_x); columns k > link are zero
     (REFERENCE A1). A force F (2,) [N] at the point loads the joints with τ_ext = Jᵀ F [N m].
+    Float arithmetic (called every step by the disturbance FMU); :func:`link_points` gives the same points.
     """
     _check_link(link)
-    pts = link_points(q, p)
-    r = point_position(q, p, link, distance)
+    theta = 0.0
+    xs, ys = [0.0], [0.0]  # joint points p_1..p_link
+    lengths = p.link_lengths
+    for i in range(link):
+        theta += float(q[i])  # type: ignore[index]
+        if i < link - 1:
+            xs.append(xs[-1] + lengths[i] * math.cos(theta))
+            ys.append(ys[-1] + lengths[i] * math.sin(theta))
+    rx = xs[-1] + distance * math.cos(theta)
+    ry = ys[-1] + distance * math.sin(theta)
     jac = np.zeros((2, N_LINKS))
-    arms = r[None, :] - pts[:link]
-    jac[0, :link] = -arms[:, 1]
-    jac[1, :link] = arms[:, 0]
+    for k in range(link):
+        jac[0, k] = -(ry - ys[k])
+        jac[1, k] = rx - xs[k]
     return jac
 
 

@@ -69,37 +69,38 @@ class TailHydrodynamics(BiouuvSlave):
         ),
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
-    STATIC_ATTRIBUTES = ("hydro",)
+    STATIC_ATTRIBUTES = ("hydro", "_inputs")
 
     def setup(self) -> None:
         self.hydro = DiscreteLighthill(tail_parameters_from(self))
         self.window = RunningWindow(self.get("averaging_time"), 2 + N_LINKS)
+        first, last = self._index["q[1]"], self._index["U"]  # the inputs are declared consecutively
+        self._inputs = slice(first, last + 1)
+        self._cache: tuple[tuple, object] | None = None
 
-    def _state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        return self.get("q"), self.get("qd"), self.get("qdd"), float(self.get("U"))
+    def _loads(self):
+        """The loads for the current inputs (the step and the outputs that follow it share one evaluation)."""
+        key = tuple(self.values[self._inputs])
+        if self._cache is None or self._cache[0] != key:
+            q, qd, qdd = self.get("q"), self.get("qd"), self.get("qdd")
+            self._cache = (key, self.hydro.loads(q, qd, qdd, float(self.get("U"))))
+        return self._cache[1]
 
     def step(self, t: float, h: float) -> None:
-        q, qd, qdd, u = self._state()
-        sample = np.concatenate(
-            (
-                [float(self.hydro.thrust(q, qd, u)), float(self.hydro.power(q, qd, u))],
-                self.hydro.joint_loads(q, qd, qdd, u),
-            )
-        )
-        self.window.add(sample, h)
+        loads = self._loads()
+        self.window.add(np.concatenate(([loads.thrust, loads.power], loads.total)), h)
 
     def compute_outputs(self, t: float) -> None:
-        q, qd, qdd, u = self._state()
-        hydro = self.hydro
-        self.set("tau_hydro", hydro.velocity_position_loads(q, qd, u))
-        self.set("Lambda", hydro.Lambda)
-        self.set("tau_total", hydro.joint_loads(q, qd, qdd, u))
-        self.set("thrust", float(hydro.thrust(q, qd, u)))
-        self.set("power", float(hydro.power(q, qd, u)))
-        side, yaw = hydro.hull_side_force_and_yaw_moment(q, qd, qdd, u)
-        self.set("hull_side_force", float(side))
-        self.set("hull_yaw_moment", float(yaw))
-        self.set("fin_force", float(hydro.fin_lateral_load(q, qd, qdd, u)[0]))
+        loads = self._loads()
+        u = float(self.get("U"))
+        self.set("tau_hydro", loads.velocity_position)
+        self.set("Lambda", self.hydro.Lambda)
+        self.set("tau_total", loads.total)
+        self.set("thrust", loads.thrust)
+        self.set("power", loads.power)
+        self.set("hull_side_force", float(loads.link_forces.sum()))
+        self.set("hull_yaw_moment", float(loads.total[0]))
+        self.set("fin_force", float(loads.link_forces[3]))
         mean = self.window.mean()
         self.set("mean_thrust", float(mean[0]))
         self.set("mean_power", float(mean[1]))

@@ -76,6 +76,8 @@ class ReferenceTrajectory:
 
     def __call__(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(q, q̇, q̈) at time(s) t: shape (4,) for scalar t, (n, 4) for an array of n times."""
+        if isinstance(t, float | int):
+            return self._at(float(t))
         t = np.asarray(t, dtype=float)
         r, dr, ddr = (v[..., None] for v in smoothstep5(t, self.ramp_time))
         a = np.asarray(self.amplitudes)
@@ -86,6 +88,28 @@ class ReferenceTrajectory:
         qd = dr * s + r * om * c
         qdd = ddr * s + 2.0 * dr * om * c - r * om * om * s
         return q, qd, qdd
+
+    def _at(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The same formulas for one scalar time, in float arithmetic (the FMU's per-step call)."""
+        tr = self.ramp_time
+        if t <= 0.0:
+            r = dr = ddr = 0.0
+        elif t >= tr:
+            r, dr, ddr = 1.0, 0.0, 0.0
+        else:
+            s = t / tr
+            r = s**3 * (10.0 + s * (-15.0 + 6.0 * s))
+            dr = 30.0 * s * s * (1.0 - s) ** 2 / tr
+            ddr = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / tr**2
+        om = self.omega
+        q, qd, qdd = [], [], []
+        for a, phase in zip(self.amplitudes, self.phases, strict=True):
+            ph = om * t + phase
+            sn, cs = a * math.sin(ph), a * math.cos(ph)
+            q.append(r * sn)
+            qd.append(dr * sn + r * om * cs)
+            qdd.append(ddr * sn + 2.0 * dr * om * cs - r * om * om * sn)
+        return np.array(q), np.array(qd), np.array(qdd)
 
     def steady_period(self, samples: int, start: float | None = None) -> tuple[FloatArray, ...]:
         """(t, q, q̇, q̈) at ``samples`` uniform times over one period after the ramp (end excluded)."""

@@ -318,3 +318,27 @@ def test_wavelength_assumption_of_ebt():
     # documents: wavelength ≥ 5 × section depth (109.2 in / 19.54 in = 5.6)
     assert lh.SpineWave().wavelength / (19.54 * INCH) == pytest.approx(5.59, abs=0.01)
     assert lh.SpineWave().wavelength > 5 * max(P.section_depths[:4])
+
+
+def test_combined_loads_equal_the_individual_formulas():
+    """DiscreteLighthill.loads (what the FMU calls once per step) returns the same numbers as the
+    individual methods it shares formulas with."""
+    import numpy as np
+
+    from biouuv.components.tail.lighthill import DiscreteLighthill
+    from biouuv.components.tail.parameters import DEFAULT_TAIL
+
+    hydro = DiscreteLighthill(DEFAULT_TAIL)
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        q, qd, qdd = rng.normal(0, 0.1, 4), rng.normal(0, 1, 4), rng.normal(0, 5, 4)
+        u = rng.uniform(0.1, 3.0)
+        loads = hydro.loads(q, qd, qdd, u)
+        assert np.allclose(loads.velocity_position, hydro.velocity_position_loads(q, qd, u), rtol=1e-13, atol=1e-12)
+        assert np.allclose(loads.total, hydro.joint_loads(q, qd, qdd, u), rtol=1e-13, atol=1e-12)
+        assert np.isclose(loads.thrust, float(hydro.thrust(q, qd, u)), rtol=1e-13)
+        assert np.isclose(loads.power, float(hydro.power(q, qd, u)), rtol=1e-13)
+        side, yaw = hydro.hull_side_force_and_yaw_moment(q, qd, qdd, u)
+        assert np.isclose(loads.link_forces.sum(), float(side), rtol=1e-12)
+        assert np.isclose(loads.total[0], float(yaw), rtol=1e-12)
+        assert np.isclose(loads.link_forces[3], float(hydro.fin_lateral_load(q, qd, qdd, u)[0]), rtol=1e-12)
