@@ -12,6 +12,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+
 from biouuv.components.nrl.fins import (
     DEFAULT_HISTORY_CSV,
     HISTORY_COLUMNS,
@@ -48,9 +49,7 @@ def make_table(fits: FinFits, n_delta: int = 21, n_phase: int = 64) -> np.ndarra
         t = mean_thrust(d, fits) + thrust_peak_to_peak(d, fits) * unit_shape(
             phases, *SHAPES["thrust"], fits.phase_thrust
         )
-        lf = mean_lift(d, fits) + lift_peak_to_peak(d, fits) * unit_shape(
-            phases, *SHAPES["lift"], fits.phase_lift
-        )
+        lf = mean_lift(d, fits) + lift_peak_to_peak(d, fits) * unit_shape(phases, *SHAPES["lift"], fits.phase_lift)
         lat = lateral_peak_to_peak(d, fits) * unit_shape(phases, *SHAPES["lateral"], fits.phase_lateral)
         rows.extend(np.column_stack([np.full(n_phase, d), phases, t, lf, lat]))
     return np.array(rows)

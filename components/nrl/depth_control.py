@@ -9,7 +9,8 @@ Control law at each sample k (Ts = 1 s, i.e. two whole 0.5 s strokes; paper sect
 More δ gives more lift (up), so a positive depth error (too shallow) lowers δ. The derivative acts on
 the measurement (no kick on a set-point step; same loop transfer function). δ0 is the hover bias
 F̄_L(δ0) = W - B (linearise.hover_bias); the integral takes up the rest of the trim. Anti-windup by
-conditional integration. K_q = 0.2 (paper) with the sign that damps: nose-up rate lowers δ.
+conditional integration. K_q = 0.2 (paper) with the sign that damps: nose-up rate lowers δ (with the fins at
+the CB, the default, the lift has no pitch arm and K_q barely acts: tests/nrl/test_nrl_linearise.py).
 
 Gains (DEFAULT_GAINS) were chosen on the linearised model with tools/nrl_stability.py (see
 linearise.implemented_depth_plant and the report there); they are not tuned on the nonlinear runs.
@@ -22,13 +23,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .linearise import KQ_DEFAULT, TS_DEFAULT, hover_bias
 from .parameters import NRLParameters
+from .trim import hover_bias
+
+KQ_DEFAULT = 0.2  # rad⁻¹·s: pitch-rate feedback gain through the rib deflection (paper section 6.5)
+TS_DEFAULT = 1.0  # s: controller sample time, two whole 0.5 s strokes (paper section 6.5)
 
 # Kp [1/m], Ki [1/(m·s)], Kd [s/m]: linearise.design_depth_pid on the linear implemented loop
-# (tools/nrl_stability.py --design): 1 m step settles (5 cm) in 47 s, overshoot 0.4 %, GM 16.0 dB at
-# 0.906 rad/s, PM 69.4 deg at 0.155 rad/s. The response is limited by the δ ≥ 0 authority (trim δ = 0.27).
-DEFAULT_GAINS = (2.0, 0.005, 2.0)
+# (python tools/nrl_stability.py --design) for the fins at the CB (NRLParameters.fin_x = 0): small-signal
+# (2 cm) step overshoot 4.7 %, settling (±5 %) 11 s; GM 10.04 dB at 0.967 rad/s, PM 73.5 deg at
+# 0.227 rad/s. Verified, not tuned, on the nonlinear dive-plane model (tools/nrl_stability.py --depth-step):
+# 1 m step overshoot 1.4 %, settling (5 cm) 45 s; the linearised model needs 78 s: δ sits at its 0 limit
+# until 79 s (45 s on the nonlinear model) because the linear model underestimates the descent rate at
+# δ = 0 by half (README, "NRL pectoral-fin UUV"). The previous gains (2.0, 0.005, 2.0) were designed for
+# fin_x = +0.03 m.
+DEFAULT_GAINS = (9.5, 0.1, 3.0)
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .parameters import FinFits, NRLParameters
+from .rigid_body import skew
 
 FIN_MODES = ("mean", "mean_sinusoid", "time_history")
 DEFAULT_HISTORY_CSV = Path(__file__).resolve().parent / "data" / "fin_force_history.csv"
@@ -138,9 +139,7 @@ def fin_forces(
         return 0.5 * float(mean_thrust(delta, fits)), 0.5 * float(mean_lift(delta, fits)), 0.0
     if mode == "mean_sinusoid":
         arg = 2.0 * np.pi * phase
-        t = mean_thrust(delta, fits) + 0.5 * thrust_peak_to_peak(delta, fits) * np.sin(
-            arg + fits.phase_thrust
-        )
+        t = mean_thrust(delta, fits) + 0.5 * thrust_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_thrust)
         lf = mean_lift(delta, fits) + 0.5 * lift_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_lift)
         lat = 0.5 * lateral_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_lateral)
         return 0.5 * float(t), 0.5 * float(lf), float(lat)
@@ -158,8 +157,25 @@ def fin_body_load(f_left: np.ndarray, f_right: np.ndarray, params: NRLParameters
     tau = np.zeros(6)
     for r, f in ((r_l, np.asarray(f_left, float)), (r_r, np.asarray(f_right, float))):
         tau[:3] += f
-        tau[3:] += np.cross(r, f)
+        tau[3:] += skew(r) @ f  # r × f (np.cross is ~8× slower on 3-vectors)
     return tau
+
+
+def fin_pair_forces(
+    delta_left: float,
+    delta_right: float,
+    phase: float,
+    params: NRLParameters,
+    mode: str = "mean",
+    table: FinForceTable | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Force vectors (3,) of the left and right fin in body axes [N] at stroke phase s, each with its own δ.
+
+    Body components: thrust +x, lateral outward (left fin -y, right fin +y), lift up = -z.
+    """
+    tl, ll, sl = fin_forces(delta_left, phase, params.fins, mode, table)
+    tr, lr, sr = fin_forces(delta_right, phase, params.fins, mode, table)
+    return np.array([tl, -sl, -ll]), np.array([tr, sr, -lr])
 
 
 def fin_pair_load(
@@ -171,10 +187,7 @@ def fin_pair_load(
     table: FinForceTable | None = None,
 ) -> np.ndarray:
     """Body load τ_pec (6,) of both fins at stroke phase s, each with its own δ (eq. 4.8)."""
-    tl, ll, sl = fin_forces(delta_left, phase, params.fins, mode, table)
-    tr, lr, sr = fin_forces(delta_right, phase, params.fins, mode, table)
-    # body components: thrust +x, lateral outward (left fin -y, right fin +y), lift up = -z
-    return fin_body_load(np.array([tl, -sl, -ll]), np.array([tr, sr, -lr]), params)
+    return fin_body_load(*fin_pair_forces(delta_left, delta_right, phase, params, mode, table), params)
 
 
 @dataclass(frozen=True)
@@ -224,9 +237,13 @@ class PectoralFinPair:
     def command(self, delta_left: float, delta_right: float | None = None) -> None:
         """Set the δ to use from the next stroke on (limited to [δ_min, δ_max])."""
         dr = delta_left if delta_right is None else delta_right
-        self.state = dataclasses.replace(
-            self.state, pending_left=self._clip(delta_left), pending_right=self._clip(dr)
-        )
+        self.state = dataclasses.replace(self.state, pending_left=self._clip(delta_left), pending_right=self._clip(dr))
+
+    def latch_now(self) -> None:
+        """The pending command takes effect at once: a stroke starting now uses it (an FMU latches the
+        command present at the stroke's first communication point, see pectoral_fin_fmu.py)."""
+        s = self.state
+        self.state = FinState(s.pending_left, s.pending_right, s.pending_left, s.pending_right, s.stroke_start)
 
     def advance(self, t: float) -> None:
         """Move to time t [s]: each stroke boundary ≤ t (within 1e-9 s) latches the pending command."""

@@ -38,6 +38,7 @@ import numpy as np
 
 from .added_mass import added_mass_matrix
 from .parameters import NRLParameters
+from .rigid_body import skew
 
 _N_FACE = 6  # Gauss points per face direction for the cross-flow drag
 _GX, _GW = np.polynomial.legendre.leggauss(_N_FACE)
@@ -118,7 +119,7 @@ def hull_load(nu: np.ndarray, params: NRLParameters) -> np.ndarray:
 
     # 3. Kutta correction: cancel the translational Munk moment of C_A(ν)ν
     nu1 = np.array([u, v, w])
-    tau[3:] += np.cross(nu1, _translational_added_mass(params) @ nu1)
+    tau[3:] += skew(nu1) @ (_translational_added_mass(params) @ nu1)  # ν₁ × (M_A,11 ν₁); np.cross is ~8× slower
 
     # 4. cross-flow drag of the box faces
     (px, py, pa), (sx, sz, sa) = _face_grids(params)
@@ -146,9 +147,7 @@ def hull_load(nu: np.ndarray, params: NRLParameters) -> np.ndarray:
     vt = params.vertical_tail
     xv, zv = vt.x_aerodynamic_centre, vt.z_centroid
     v_t = v + xv * r - zv * p
-    y_v = -half_rho * vt.area * vt.lift_slope * au * v_t - half_rho * coef.crossflow_cd * vt.area * v_t * abs(
-        v_t
-    )
+    y_v = -half_rho * vt.area * vt.lift_slope * au * v_t - half_rho * coef.crossflow_cd * vt.area * v_t * abs(v_t)
     tau[1] += y_v
     tau[3] += -zv * y_v
     tau[5] += xv * y_v
@@ -195,10 +194,7 @@ def hull_derivatives(params: NRLParameters) -> dict[str, float]:
         "N_ur": -(ks * xcp**2 + kv * xv**2),
         "K_up": -(kl * h.width**2 / 12 + kh * ht.span**2 / 12 + kv * zv**2),
         "Z_w|w|": -0.5 * rho * c.crossflow_cd * (S + ht.area),
-        "M_q|q|": -0.5
-        * rho
-        * c.crossflow_cd
-        * (h.width * 2 * (h.length / 2) ** 4 / 4 + ht.area * abs(xh) ** 3),
+        "M_q|q|": -0.5 * rho * c.crossflow_cd * (h.width * 2 * (h.length / 2) ** 4 / 4 + ht.area * abs(xh) ** 3),
         "munk_pitch": munk_pitch,
         "munk_yaw": munk_yaw,
     }

@@ -1,14 +1,12 @@
 """Trim, linearisation and dive-plane stability of the NRL vehicle (paper sections 5-6; REFERENCE B3).
 
-- :func:`nominal_point`: the brief's operating point — hover bias δ0 (F̄_L(δ0) = W - B), u0 from
-  F̄_T(δ0) = hull drag, w = q = θ = 0; the model's residual there is the paper's constant vector E.
-- :func:`find_trim`: exact steady level flight (u̇ = ẇ = q̇ = 0, ż = 0) solving for (u, w, θ, δ): the
-  fins' lift acts 3 cm ahead of the CB, so the vehicle trims nose-up and flies at w = u tanθ.
-- :func:`linearise_dive_plane`: central-difference Jacobians of the nonlinear dive-plane model
-  (vehicle.dive_plane_derivative with the mean fin forces) → A, B (paper eq. 5.2-5.4), state
-  [x, z, θ, u, w, q], inputs δ (through both fits) or the pair forces (F_T, F_L).
+- :func:`nominal_point`, :func:`find_trim`, :func:`linearise_dive_plane`, :func:`hover_bias`,
+  :func:`numerical_jacobian` (in :mod:`trim`, re-exported here): the operating points — hover bias δ0
+  (F̄_L(δ0) = W - B), steady level flight — and the central-difference Jacobians A, B of the nonlinear
+  dive-plane model (paper eq. 5.2-5.4), state [x, z, θ, u, w, q], inputs δ, pair forces or body load.
 - :func:`depth_transfer_function`: paper eq. 6.2 — the pitch-rate loop closed through the lift slope
-  (A' = A - 0.2742 K_q B_L C_q, B' = 0.2742 B_L: δ = δ_c - K_q q, the sign that damps), output depth,
+  (A' = A - 0.2742 K_q B_L C_q, B' = 0.2742 B_L: δ = δ_c - K_q q, the sign that damps when the lift
+  has a pitch arm; with the fins at the CB it changes the damping by < 0.1 %), output depth,
   zero-order hold at Ts = 1 s (x is dropped: it feeds nothing back).
 - :func:`implemented_depth_plant`: the loop as :mod:`depth_control` runs it — depth and pitch rate
   averaged over the last sample (two whole strokes), K_q applied at the sample instant, δ held (ZOH).
@@ -21,127 +19,28 @@ gain; the printed plants P(z) are depth per unit *reduction* of δ (positive gai
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
 
 import control
 import numpy as np
-from scipy.optimize import brentq, fsolve
 
-from .fins import fin_pair_load, lift_slope, mean_lift, mean_thrust, thrust_slope
+from .depth_control import KQ_DEFAULT, TS_DEFAULT
 from .parameters import NRLParameters
+from .trim import (  # noqa: F401 - re-exported: the analysis API of this module
+    STATE_NAMES,
+    find_trim,
+    hover_bias,
+    linearise_dive_plane,
+    nominal_point,
+    numerical_jacobian,
+)
 from .vehicle import VehicleModel
-
-STATE_NAMES = ("x", "z", "theta", "u", "w", "q")
-KQ_DEFAULT = 0.2
-TS_DEFAULT = 1.0
 
 # Paper eq. 6.3 (discrete plant with the K_q loop, Ts = 1 s)
 PAPER_TF_GAIN = 0.0595
 PAPER_TF_ZEROS = (-1.153, 0.761, 0.536, -0.0119)
 PAPER_TF_POLES = (1.0, 0.768, 0.761, 0.368, 0.121)
 PAPER_MARGINS = {"gm_db": 17.2, "wg": 0.681, "pm_deg": 50.3, "wp": 0.192}
-
-
-def hover_bias(params: NRLParameters) -> float:
-    """δ0 with F̄_L(δ0) = W - B (zero pitch, fins alone hold the net weight): (W - B - 0.1914)/0.2742."""
-    c = params.fins.lift_mean
-    return (params.net_weight - c[0]) / c[1]
-
-
-def _fin_tau3(delta: float, params: NRLParameters) -> np.ndarray:
-    return fin_pair_load(delta, delta, 0.0, params, "mean")[[0, 2, 4]]
-
-
-def _tau3_forces(thrust: float, lift: float, params: NRLParameters) -> np.ndarray:
-    """Dive-plane load (X, Z, M) of pair forces split equally between the fins (eq. 4.8)."""
-    from .fins import fin_body_load
-
-    f = np.array([0.5 * thrust, 0.0, -0.5 * lift])
-    return fin_body_load(f, f, params)[[0, 2, 4]]
-
-
-def nominal_point(params: NRLParameters, model: VehicleModel | None = None) -> dict:
-    """δ0 (hover bias), u0 from F̄_T(δ0) = surge drag at w = θ = 0, and the residual E = f(x0, δ0)."""
-    model = model or VehicleModel(params)
-    d0 = hover_bias(params)
-
-    def surge(u: float) -> float:
-        return model.dive_plane_derivative(np.array([0, 0, 0, u, 0, 0]), _fin_tau3(d0, params))[3]
-
-    u0 = brentq(surge, 1e-4, 2.0)
-    x0 = np.array([0.0, 0.0, 0.0, u0, 0.0, 0.0])
-    E = model.dive_plane_derivative(x0, _fin_tau3(d0, params))
-    return {"delta": d0, "x": x0, "u": u0, "E": E}
-
-
-def find_trim(params: NRLParameters, model: VehicleModel | None = None) -> dict:
-    """Steady level flight: solve u̇ = ẇ = q̇ = 0 and ż = 0 for (u, w, θ, δ)."""
-    model = model or VehicleModel(params)
-    nom = nominal_point(params, model)
-
-    def residual(y: np.ndarray) -> np.ndarray:
-        u, w, th, d = y
-        xd = model.dive_plane_derivative(np.array([0.0, 0.0, th, u, w, 0.0]), _fin_tau3(d, params))
-        return np.array([xd[3], xd[4], xd[5], xd[1]])
-
-    y, _, ier, msg = fsolve(residual, [nom["u"], 0.0, 0.0, nom["delta"]], full_output=True, xtol=1e-13)
-    if ier != 1:
-        raise RuntimeError(f"trim did not converge: {msg}")
-    u, w, th, d = y
-    return {
-        "delta": float(d),
-        "u": float(u),
-        "w": float(w),
-        "theta": float(th),
-        "x": np.array([0.0, 0.0, th, u, w, 0.0]),
-        "residual": float(np.max(np.abs(residual(y)))),
-        "thrust": float(mean_thrust(d, params.fins)),
-        "lift": float(mean_lift(d, params.fins)),
-    }
-
-
-def numerical_jacobian(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, rel: float = 1e-6) -> np.ndarray:
-    """Central-difference Jacobian ∂f/∂x, step rel·max(1, |x_i|)."""
-    x = np.asarray(x, dtype=float)
-    f0 = np.asarray(f(x))
-    J = np.zeros((f0.size, x.size))
-    for i in range(x.size):
-        h = rel * max(1.0, abs(x[i]))
-        e = np.zeros_like(x)
-        e[i] = h
-        J[:, i] = (np.asarray(f(x + e)) - np.asarray(f(x - e))) / (2 * h)
-    return J
-
-
-def linearise_dive_plane(params: NRLParameters, point: dict | None = None) -> dict:
-    """A (6×6), B_delta (6×1), B_forces (6×2, pair thrust and lift), E at an operating point.
-
-    ẋ ≈ A (x - x0) + B (u - u0) + E, E = f(x0, u0) (at a trim only ẋ = u0 cosθ0 + w0 sinθ0 is nonzero).
-    point: find_trim(...) (default) or nominal_point.
-    """
-    model = VehicleModel(params)
-    pt = point if point is not None else find_trim(params, model)
-    x0, d0 = np.asarray(pt["x"], float), float(pt["delta"])
-    A = numerical_jacobian(lambda x: model.dive_plane_derivative(x, _fin_tau3(d0, params)), x0)
-    B_delta = numerical_jacobian(
-        lambda d: model.dive_plane_derivative(x0, _fin_tau3(d[0], params)), np.array([d0])
-    )
-    T0, L0 = float(mean_thrust(d0, params.fins)), float(mean_lift(d0, params.fins))
-    B_forces = numerical_jacobian(
-        lambda f: model.dive_plane_derivative(x0, _tau3_forces(f[0], f[1], params)), np.array([T0, L0])
-    )
-    E = model.dive_plane_derivative(x0, _fin_tau3(d0, params))
-    return {
-        "A": A,
-        "B_delta": B_delta,
-        "B_forces": B_forces,
-        "E": E,
-        "x0": x0,
-        "delta0": d0,
-        "lift_slope": lift_slope(params.fins),
-        "thrust_slope": thrust_slope(d0, params.fins),
-    }
 
 
 def _reduced(lin: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -208,9 +107,10 @@ def implemented_depth_plant(lin: dict, kq: float = KQ_DEFAULT, ts: float = TS_DE
     return control.minreal(control.ss2tf(sys), tol=1e-6, verbose=False)
 
 
-def simulate_discrete_depth_step(lin: dict, config, step: float = 1.0, n: int = 100) -> dict:
-    """1 m (``step``) depth change on the exact discrete linear model with the real DepthController
-    (saturation, anti-windup, K_q), started bumpless at the operating point. Depth in m from trim."""
+def simulate_discrete_depth_step(lin: dict, config, step: float = 1.0, n: int = 100, band: float | None = None) -> dict:
+    """A ``step`` [m] depth change on the exact discrete linear model with the real DepthController
+    (saturation, anti-windup, K_q), started bumpless at the operating point. Depth in m from trim;
+    settling band ±``band`` m (default 5 % of the step: 5 cm for 1 m)."""
     from .depth_control import DepthController
 
     d = implemented_discrete_model(lin, config.ts)
@@ -229,7 +129,8 @@ def simulate_discrete_depth_step(lin: dict, config, step: float = 1.0, n: int = 
         deltas.append(delta)
     t = np.arange(n + 1) * config.ts
     z = np.array(zbar)
-    return {"t": t, "z_avg": z, "delta": np.array(deltas), **_step_metrics(t, z, step)}
+    band = 0.05 * abs(step) if band is None else band
+    return {"t": t, "z_avg": z, "delta": np.array(deltas), **_step_metrics(t, z, step, band)}
 
 
 def _step_metrics(t: np.ndarray, y: np.ndarray, step: float, band: float = 0.05) -> dict:
@@ -251,36 +152,42 @@ def design_depth_pid(
     kq: float = KQ_DEFAULT,
     ts: float = TS_DEFAULT,
     max_overshoot_pct: float = 20.0,
-    min_gm_db: float = 6.0,
+    min_gm_db: float = 10.0,
     min_pm_deg: float = 45.0,
     kp_grid=None,
     ki_grid=None,
     kd_grid=None,
-    step: float = 1.0,
+    step: float = 0.02,
 ) -> dict:
     """Grid search of (Kp, Ki, Kd) on the linearised, implemented loop (not on the nonlinear model).
 
     Feasible: the ``step`` depth change on the exact discrete linear model with the controller's
     saturation and anti-windup (simulate_discrete_depth_step) overshoots ≤ max_overshoot_pct and settles
-    (5 cm), the linear closed loop is stable and its margins are ≥ (min_gm_db, min_pm_deg). Among those
-    the shortest settling time wins (the response is authority-limited, so many tie), ties broken by the
-    largest phase margin.
+    (±5 % of the step), the linear closed loop is stable and its margins are ≥ (min_gm_db, min_pm_deg).
+    Among those the shortest settling time wins, ties broken by the largest phase margin.
+
+    Defaults (chosen for the fins at the CB, parameters.NRLParameters.fin_x = 0):
+    - ``step`` = 2 cm, a small-signal step (|Δδ| ≤ Kp·step ≤ 0.24 < the 0.48 to either limit): a 1 m step
+      saturates δ at 0 for most of its course on the linear model (steady depth rate only 0.024 m/s per
+      unit δ, so ≥ 81 s for 1 m at δ = 0) and every gain ties on settling; the small step shapes the loop
+      instead (the paper's root-locus/Bode design), and the 1 m step is verified on the nonlinear model.
+    - ``min_gm_db`` = 10 dB: the nonlinear vehicle's depth rate at δ = 0 is 1.9× the linear prediction
+      (0.023 against 0.0124 m/s, the speed drops from 0.205 to 0.126 m/s), i.e. 5.5 dB more loop gain.
+    - Kp up to 12 m⁻¹ (the small plant gain needs it for a ≈ 0.2 rad/s crossover), Kd up to 16 s/m.
     """
     from .depth_control import DepthControllerConfig
 
     params = params or NRLParameters()
     lin = linearise_dive_plane(params)
     P = implemented_depth_plant(lin, kq, ts)
-    kp_grid = np.round(np.arange(0.1, 2.01, 0.1), 3) if kp_grid is None else kp_grid
-    ki_grid = np.array([0.0, 0.005, 0.01, 0.02, 0.03, 0.05]) if ki_grid is None else ki_grid
-    kd_grid = np.round(np.arange(0.0, 4.01, 0.5), 3) if kd_grid is None else kd_grid
+    kp_grid = np.round(np.arange(0.5, 12.01, 0.5), 3) if kp_grid is None else kp_grid
+    ki_grid = np.array([0.0, 0.02, 0.05, 0.1, 0.2]) if ki_grid is None else ki_grid
+    kd_grid = np.round(np.arange(0.0, 16.01, 1.0), 3) if kd_grid is None else kd_grid
     candidates = []
     for kp in kp_grid:
         for ki in ki_grid:
             for kd in kd_grid:
-                cfg = DepthControllerConfig.for_vehicle(
-                    params, kp=float(kp), ki=float(ki), kd=float(kd), kq=kq, ts=ts
-                )
+                cfg = DepthControllerConfig.for_vehicle(params, kp=float(kp), ki=float(ki), kd=float(kd), kq=kq, ts=ts)
                 sim = simulate_discrete_depth_step(lin, cfg, step=step)
                 if sim["overshoot_pct"] <= max_overshoot_pct and np.isfinite(sim["settling_s"]):
                     candidates.append((sim["settling_s"], (float(kp), float(ki), float(kd)), sim))
@@ -347,9 +254,7 @@ def closed_loop_step(loop_plant, controller, n: int = 120) -> dict:
 
 def _fmt_roots(r) -> str:
     return ", ".join(
-        f"{complex(v).real:+.4f}{complex(v).imag:+.4f}j"
-        if abs(complex(v).imag) > 1e-9
-        else f"{complex(v).real:+.4f}"
+        f"{complex(v).real:+.4f}{complex(v).imag:+.4f}j" if abs(complex(v).imag) > 1e-9 else f"{complex(v).real:+.4f}"
         for v in sorted(np.atleast_1d(r), key=lambda c: -abs(c))
     )
 
@@ -469,8 +374,7 @@ def format_report(r: dict) -> str:
     ):
         z = r[key]
         lines.append(
-            f"P(z) {label}: gain {z['gain']:.4f}; zeros {_fmt_roots(z['zeros'])}; "
-            f"poles {_fmt_roots(z['poles'])}"
+            f"P(z) {label}: gain {z['gain']:.4f}; zeros {_fmt_roots(z['zeros'])}; poles {_fmt_roots(z['poles'])}"
         )
     for key, label in (
         ("margins_plant", "ours, plant alone"),

@@ -115,9 +115,7 @@ class TailPlane:
 # with the hull's downwash) is of the order of the flat hull's destabilising lift moment, which is what
 # the paper's "stabilising surfaces ... to prevent yaw motion and further damp pitch oscillation" asks.
 def _default_horizontal_tail() -> TailPlane:
-    return TailPlane(
-        chord=2.0 * INCH, span=6.0 * INCH, x_leading_edge=-HULL_LENGTH / 2, z_centroid=0.0, normal=2
-    )
+    return TailPlane(chord=2.0 * INCH, span=6.0 * INCH, x_leading_edge=-HULL_LENGTH / 2, z_centroid=0.0, normal=2)
 
 
 def _default_vertical_tail() -> TailPlane:
@@ -198,9 +196,20 @@ class NRLParameters:
     net_weight: float = 0.034 * G0
     x_G: float = 0.0  # m, estimate (REFERENCE B5)
     z_G: float = 0.005  # m below the CB, estimate: bottom-heavy (REFERENCE B5)
-    fin_x: float = 0.03  # m, fin roots ahead of the CB (REFERENCE B5)
-    fin_y: float = 0.10  # m, ± (left fin at -y, right at +y)
-    fin_z: float = 0.0  # m
+    # Fin roots at the CB longitudinally: x = 0 (estimate; **not** REFERENCE B5's x = +0.03 m). B5's own
+    # estimates contradict each other at x = +0.03 m: its lift fit 3 cm ahead of the CB pitches the
+    # vehicle nose-up, so level flight trims at δ = 0.273 (θ = +5.6°, the hull carries part of W - B)
+    # instead of the δ ≈ 0.5 that B5's reasoning intends ("the fins' lift then holds depth near δ = 0.5,
+    # with authority both ways"), and the rigid/flexible open-loop speed ratio is 2.72 (spec 1.6-2.4,
+    # paper Fig. 6 ≈ 2; the rigid-fin vehicle trims nose-up and (W - B) sinθ and the α-drag eat its thrust).
+    # With x = 0 the fin lift makes no pitch moment: trim δ = hover bias 0.518 at θ = 0, and the speed
+    # ratio is 2.31 (tests/nrl/test_nrl_simulate_open_loop.py measures both cases). Price of this choice
+    # (measured, see README "NRL pectoral-fin UUV"): with no lift moment, a heave velocity pitches the
+    # hull (M_uw > 0) so that -u sinθ opposes it, and the steady depth rate per unit δ drops from
+    # -0.082 to -0.024 m/s (linearised); the 1 m depth step becomes authority-limited (δ saturates at 0).
+    fin_x: float = 0.0  # m
+    fin_y: float = 0.10  # m, ± (left fin at -y, right at +y), REFERENCE B5
+    fin_z: float = 0.0  # m, REFERENCE B5
     horizontal_tail: TailPlane = field(default_factory=_default_horizontal_tail)
     vertical_tail: TailPlane = field(default_factory=_default_vertical_tail)
     coefficients: HullCoefficients = field(default_factory=HullCoefficients)

@@ -15,8 +15,8 @@ from scipy.integrate import solve_ivp
 
 from .depth_control import DepthController, DepthControllerConfig
 from .fins import PectoralFinPair, fin_forces
-from .linearise import find_trim, linearise_dive_plane
 from .parameters import NRLParameters
+from .trim import find_trim, linearise_dive_plane
 from .vehicle import VehicleModel
 
 PLANTS = ("dive", "6dof", "linear")

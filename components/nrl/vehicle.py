@@ -82,9 +82,7 @@ class VehicleModel:
         a1x = M3[0, 0] * u + M3[0, 1] * w + M3[0, 2] * q
         a1z = M3[1, 0] * u + M3[1, 1] * w + M3[1, 2] * q
         cor = np.array([q * a1z, -q * a1x, w * a1x - u * a1z])
-        hull = (
-            self.hull_load(np.array([u, 0.0, w, 0.0, q, 0.0]))[DIVE] if self.include_damping else np.zeros(3)
-        )
+        hull = self.hull_load(np.array([u, 0.0, w, 0.0, q, 0.0]))[DIVE] if self.include_damping else np.zeros(3)
         g3 = dive_plane_restoring(theta, self.params) if self.include_restoring else np.zeros(3)
         tau = np.zeros(3) if tau3 is None else np.asarray(tau3, float)
         nudot = self.M3_inv @ (tau - cor + hull - g3)

@@ -2,6 +2,9 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from biouuv.components.nrl.added_mass import (
     added_mass_breakdown,
     added_mass_coriolis,
@@ -12,8 +15,6 @@ from biouuv.components.nrl.added_mass import (
     strip_integral,
 )
 from biouuv.components.nrl.parameters import NRLParameters
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 P = NRLParameters()
 VEL = st.floats(-2.0, 2.0, allow_nan=False)

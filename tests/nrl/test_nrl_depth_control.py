@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from biouuv.components.nrl.depth_control import DepthController, DepthControllerConfig, SampleAverager
 from biouuv.components.nrl.fins import mean_lift
 from biouuv.components.nrl.parameters import NRLParameters

@@ -1,7 +1,10 @@
 """Pectoral fin force model (REFERENCE B2/B5; paper eq. 4.8)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
+
 from biouuv.components.nrl.fins import (
     DEFAULT_HISTORY_CSV,
     FinForceTable,
@@ -57,15 +60,18 @@ def test_shipped_table_is_reproducible(tmp_path):
 
 
 @pytest.mark.parametrize("mode", ["mean", "mean_sinusoid", "time_history"])
-def test_body_load_eq_4_8_symmetric_flapping(mode):
+@pytest.mark.parametrize("fin_x", [0.0, 0.03])
+def test_body_load_eq_4_8_symmetric_flapping(mode, fin_x):
     table = FinForceTable() if mode == "time_history" else None
+    p = dataclasses.replace(P, fin_x=fin_x)
     for s in (0.0, 0.13, 0.61):
-        tau = fin_pair_load(0.6, 0.6, s, P, mode, table)
+        tau = fin_pair_load(0.6, 0.6, s, p, mode, table)
         t, lf, _ = fin_forces(0.6, s, F, mode, table)
         assert tau[0] == pytest.approx(2 * t) and tau[2] == pytest.approx(-2 * lf)  # lift up = -z
         assert tau[1] == pytest.approx(0.0, abs=1e-15)  # lateral forces cancel
         assert tau[3] == pytest.approx(0.0, abs=1e-15) and tau[5] == pytest.approx(0.0, abs=1e-15)
-        assert tau[4] == pytest.approx(P.fin_x * 2 * lf)  # lift ahead of the CB pitches nose up
+        # M = -(x_l f_lz + x_r f_rz) = x_fin · lift: lift ahead of the CB pitches nose up; none at the CB
+        assert tau[4] == pytest.approx(fin_x * 2 * lf, abs=1e-15)
 
 
 def test_asymmetric_command_yaws_and_rolls():

@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from biouuv.components.nrl.added_mass import added_mass_coriolis, added_mass_matrix
 from biouuv.components.nrl.hull import hull_derivatives, hull_load
 from biouuv.components.nrl.linearise import numerical_jacobian
 from biouuv.components.nrl.parameters import NRLParameters
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 P = NRLParameters()
 U0 = 0.2
@@ -39,10 +40,7 @@ def test_hover_sinking_is_resisted_by_cross_flow_drag():
         -0.5
         * P.rho
         * w**2
-        * (
-            c.crossflow_cd * (h.planform_area + P.horizontal_tail.area)
-            + h.frontal_area * (c.drag_c + c.drag_a_alpha)
-        )
+        * (c.crossflow_cd * (h.planform_area + P.horizontal_tail.area) + h.frontal_area * (c.drag_c + c.drag_a_alpha))
     )
     assert tau[2] == pytest.approx(expected, rel=1e-9)
 
@@ -67,9 +65,7 @@ def test_port_starboard_mirror_symmetry(u, v, w, p, q, r):
 
 def test_dive_plane_motion_gives_no_lateral_load():
     tau = hull_load(np.array([0.2, 0, 0.03, 0, 0.1, 0]), P)
-    assert (
-        tau[1] == 0.0 and tau[3] == pytest.approx(0.0, abs=1e-15) and tau[5] == pytest.approx(0.0, abs=1e-15)
-    )
+    assert tau[1] == 0.0 and tau[3] == pytest.approx(0.0, abs=1e-15) and tau[5] == pytest.approx(0.0, abs=1e-15)
 
 
 def test_taylor_coefficients_match_the_nonlinear_loads():

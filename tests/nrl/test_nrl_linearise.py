@@ -1,10 +1,13 @@
 """Trim, linearisation, transfer functions and margins (paper eq. 5.2-6.3; REFERENCE B3)."""
 
+import dataclasses
 import warnings
 
 import control
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
+
 from biouuv.components.nrl.depth_control import DEFAULT_GAINS
 from biouuv.components.nrl.fins import fin_pair_load
 from biouuv.components.nrl.linearise import (
@@ -21,7 +24,6 @@ from biouuv.components.nrl.linearise import (
 )
 from biouuv.components.nrl.parameters import NRLParameters
 from biouuv.components.nrl.vehicle import VehicleModel
-from scipy.integrate import solve_ivp
 
 warnings.filterwarnings("ignore", module="control")
 P = NRLParameters()
@@ -37,17 +39,26 @@ def test_margin_code_reproduces_the_paper_plant_numbers():
     assert h["wp"] == pytest.approx(0.193, abs=0.005)
 
 
-def test_trim_is_steady_level_flight():
-    vm = VehicleModel(P)
-    t = find_trim(P, vm)
-    xd = vm.dive_plane_derivative(t["x"], fin_pair_load(t["delta"], t["delta"], 0, P)[[0, 2, 4]])
+@pytest.mark.parametrize("fin_x", [0.0, 0.03])
+def test_trim_is_steady_level_flight(fin_x):
+    p = dataclasses.replace(P, fin_x=fin_x)
+    vm = VehicleModel(p)
+    t = find_trim(p, vm)
+    xd = vm.dive_plane_derivative(t["x"], fin_pair_load(t["delta"], t["delta"], 0, p)[[0, 2, 4]])
     assert np.allclose(xd[1:], 0.0, atol=1e-12)  # ż = θ̇ = u̇ = ẇ = q̇ = 0
     assert 0.0 < t["delta"] < 1.0 and t["u"] > 0.05
-    # the fins' lift 3 cm ahead of the CB trims the nose up, and the hull then carries part of W - B
-    assert t["theta"] > 0 and t["w"] == pytest.approx(t["u"] * np.tan(t["theta"]), rel=1e-9)
-    assert t["lift"] < P.net_weight
-    n = nominal_point(P, vm)
-    assert n["delta"] == pytest.approx(hover_bias(P)) and abs(n["E"][3]) < 1e-10  # thrust = drag there
+    assert t["w"] == pytest.approx(t["u"] * np.tan(t["theta"]), rel=1e-9, abs=1e-15)
+    if fin_x == 0.0:
+        # default (parameters.py): fin lift at the CB, so the fins alone hold W - B level at the hover bias
+        assert t["delta"] == pytest.approx(hover_bias(p), abs=1e-9)
+        assert abs(t["theta"]) < 1e-9 and t["lift"] == pytest.approx(p.net_weight, rel=1e-9)
+    else:
+        # REFERENCE B5's x = +0.03 m: the lift ahead of the CB trims the nose up (measured 5.6°, δ = 0.273)
+        # and the hull then carries part of W - B
+        assert t["theta"] == pytest.approx(np.radians(5.57), abs=np.radians(0.05))
+        assert t["delta"] == pytest.approx(0.273, abs=0.002) and t["lift"] < p.net_weight
+    n = nominal_point(p, vm)
+    assert n["delta"] == pytest.approx(hover_bias(p)) and abs(n["E"][3]) < 1e-10  # thrust = drag there
 
 
 def test_linear_model_predicts_small_nonlinear_response():
@@ -76,8 +87,10 @@ def test_open_loop_dive_plane_stable_with_depth_integrator():
     assert control.dcgain(Pz * control.tf([1, -1], [1, 0], 1.0)) > 0  # less δ → deeper
 
 
-def test_pitch_rate_feedback_sign_damps():
-    A, B = LIN["A"][1:, 1:], LIN["B_forces"][1:, [1]] * LIN["lift_slope"]
+@pytest.mark.parametrize("fin_x", [0.0, 0.03])
+def test_pitch_rate_feedback_through_the_lift(fin_x):
+    lin = linearise_dive_plane(dataclasses.replace(P, fin_x=fin_x))
+    A, B = lin["A"][1:, 1:], lin["B_forces"][1:, [1]] * lin["lift_slope"]
     Cq = np.zeros((1, 5))
     Cq[0, 4] = 1
 
@@ -86,7 +99,15 @@ def test_pitch_rate_feedback_sign_damps():
         osc = e[np.abs(e.imag) > 1e-6]
         return np.min(-osc.real / np.abs(osc))
 
-    assert damping(0.2) > damping(0.0) > damping(-0.2)
+    if fin_x == 0.03:
+        # lift 3 cm ahead of the CB: δ = δ_c - K_q q (less lift when pitching nose-up) damps the pitch mode
+        assert damping(0.2) > damping(0.0) > damping(-0.2)
+    else:
+        # default, lift at the CB: no pitch arm, only the small heave-pitch coupling of M⁻¹ remains, so
+        # the paper's K_q = 0.2 changes the damping by less than 0.1 % (measured ζ 0.3954 → 0.3952); the
+        # pitch mode is damped by the tails already (ζ ≈ 0.40 against 0.30 with the fins ahead)
+        assert damping(0.0) == pytest.approx(0.395, abs=0.005)
+        assert abs(damping(0.2) - damping(0.0)) < 1e-3 * damping(0.0)
 
 
 def test_pid_loop_margins():

@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+
 from biouuv.components.nrl.hydrostatics import dive_plane_restoring, restoring_forces
 from biouuv.components.nrl.kinematics import dive_plane_kinematics, kinematics_matrix, rotation_body_to_ned
 from biouuv.components.nrl.parameters import NRLParameters
@@ -80,9 +81,7 @@ def test_restoring_net_weight_and_x_G_moment():
     assert g[2] == pytest.approx(-(P.weight - P.buoyancy))  # load +(W - B): sinks
     assert g[4] == pytest.approx(P.x_G * P.weight)  # nose-down load for CG ahead of the CB
     th = 0.2
-    assert np.allclose(
-        dive_plane_restoring(th, P), restoring_forces(np.array([0, 0, 0, 0, th, 0]), P)[[0, 2, 4]]
-    )
+    assert np.allclose(dive_plane_restoring(th, P), restoring_forces(np.array([0, 0, 0, 0, th, 0]), P)[[0, 2, 4]])
 
 
 def test_kinematics():

@@ -5,6 +5,8 @@ import warnings
 
 import numpy as np
 import pytest
+
+from biouuv.components.nrl.linearise import find_trim, hover_bias
 from biouuv.components.nrl.parameters import FinFits, NRLParameters
 from biouuv.components.nrl.simulate import open_loop_speed
 
@@ -21,20 +23,38 @@ def test_speed_ratio_follows_the_quadratic_drag_law_without_vertical_imbalance()
     assert r0["u"] == pytest.approx(u_drag, rel=2e-3)
 
 
-def test_rigid_vs_flexible_speed_ratio_default_parameters():
-    # Measured 2.72 with the REFERENCE B5 defaults (spec 1.6-2.4, paper ≈ 2): the rigid-fin vehicle
-    # sinks and trims nose-up (fin lift 3 cm ahead of the CB), so (W - B) sinθ and the α-drag eat a large
-    # part of its small thrust. Same result in the 6-DOF model, whose lateral states stay zero.
-    r0, r1 = open_loop_speed(P, 0.0), open_loop_speed(P, 1.0)
+@pytest.mark.parametrize("fin_x", [0.03, 0.0])
+def test_rigid_vs_flexible_speed_ratio_and_trim_against_the_fin_position(fin_x):
+    """Evidence for the fin-position decision (parameters.py, NRLParameters.fin_x).
+
+    REFERENCE B5's fin roots at x = +0.03 m: measured ratio 2.72 (outside the spec 1.6-2.4; paper Fig. 6
+    ≈ 2) and level-flight trim at δ = 0.273, not the δ ≈ 0.5 B5 intends: the rigid-fin vehicle sinks and
+    trims nose-up (fin lift ahead of the CB), so (W - B) sinθ and the α-drag eat a large part of its small
+    thrust. The default x = 0: ratio 2.31 (inside) and trim at the hover bias δ0 = 0.518 (θ = 0).
+    """
+    p = dataclasses.replace(P, fin_x=fin_x)
+    r0, r1 = open_loop_speed(p, 0.0), open_loop_speed(p, 1.0)
     ratio = r1["u"] / r0["u"]
-    assert 2.4 < ratio < 3.0
-    s0, s1 = open_loop_speed(P, 0.0, plant="6dof"), open_loop_speed(P, 1.0, plant="6dof")
-    assert s1["u"] / s0["u"] == pytest.approx(ratio, rel=1e-4)
-    assert np.max(np.abs(s1["run"]["x"][:, [1, 3, 5, 7, 9, 11]])) < 1e-9
-    # steady surge balance of the rigid-fin run: thrust = hull drag + (W - B) sinθ (+ Coriolis terms)
+    trim = find_trim(p)
+    if fin_x == 0.03:
+        assert ratio == pytest.approx(2.72, abs=0.01) and ratio > 2.4
+        assert trim["delta"] == pytest.approx(0.273, abs=0.002)
+    else:
+        assert 1.6 <= ratio <= 2.4 and ratio == pytest.approx(2.31, abs=0.01)
+        assert trim["delta"] == pytest.approx(hover_bias(p), abs=1e-9) and hover_bias(p) == pytest.approx(
+            0.518, abs=1e-3
+        )
+    # steady surge balance of the rigid-fin run (thrust = hull drag + (W - B) sinθ + ...): it sinks nose-up
     x = r0["run"]["x"][-1]
-    assert abs(x[3] - r0["run"]["x"][-20, 3]) < 1e-4 and x[2] > 0  # steady, nose up
+    assert abs(x[3] - r0["run"]["x"][-20, 3]) < 1e-4 and x[2] > 0
     # open loop is stable in heave and pitch: constant θ, w at the end of both runs
     for r in (r0, r1):
         tail = r["run"]["x"][-40:]
         assert np.ptp(tail[:, 2]) < 1e-4 and np.ptp(tail[:, 4]) < 1e-4
+
+
+def test_speed_ratio_same_in_6dof_with_lateral_states_zero():
+    r0, r1 = open_loop_speed(P, 0.0), open_loop_speed(P, 1.0)
+    s0, s1 = open_loop_speed(P, 0.0, plant="6dof"), open_loop_speed(P, 1.0, plant="6dof")
+    assert s1["u"] / s0["u"] == pytest.approx(r1["u"] / r0["u"], rel=1e-4)
+    assert np.max(np.abs(s1["run"]["x"][:, [1, 3, 5, 7, 9, 11]])) < 1e-9

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
+
 from biouuv.components.nrl.parameters import NRLParameters
 from biouuv.components.nrl.vehicle import VehicleModel, embed_dive_plane
-from scipy.integrate import solve_ivp
 
 P = NRLParameters()
 RNG = np.random.default_rng(3)
@@ -44,9 +45,7 @@ def test_dive_plane_reduction_equals_6dof_with_lateral_states_zero():
         tau6 = np.zeros(6)
         tau6[[0, 2, 4]] = tau3
         full = vm.state_derivative(embed_dive_plane(x3), tau6)
-        assert np.allclose(
-            vm.dive_plane_derivative(x3, tau3), full[[0, 2, 4, 6, 8, 10]], rtol=1e-10, atol=1e-13
-        )
+        assert np.allclose(vm.dive_plane_derivative(x3, tau3), full[[0, 2, 4, 6, 8, 10]], rtol=1e-10, atol=1e-13)
         assert np.allclose(full[[1, 3, 5, 7, 9, 11]], 0.0, atol=1e-13)  # lateral states stay zero
 
 

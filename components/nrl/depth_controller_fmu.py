@@ -1,0 +1,119 @@
+"""FMU wrapper: ``DepthController`` — discrete PID on depth with pitch-rate feedback through the rib
+deflection (``depth_control.DepthController``; REFERENCE B3, paper sections 6.4-6.5).
+
+At each sample k (every ``ts``, 1 s = two whole 0.5 s strokes):
+
+    e_k = z_ref - z̄_k,   δ_k = δ0 - (Kp e_k + Ki Σ e Ts - Kd (z̄_k - z̄_{k-1})/Ts) - K_q q̄_k,   δ_k ∈ [0, 1]
+
+with conditional-integration anti-windup. z̄_k and q̄_k are the means of the depth and pitch-rate inputs
+over the last sample window: the FMU steps at the base communication step, accumulates ∫z dt and ∫q dt
+(inputs held over each step), and updates its output only at the sample instants — so the 2 Hz fin ripple
+averages out instead of aliasing into the 1 s samples. ``ts`` must be a whole number of strokes
+(``fin_frequency``). ``depth_ref`` is an input, so a scenario event can step it. The output δ starts at
+``delta_init`` (bumpless: the integral is preset so that δ = delta_init at zero error and rate).
+"""
+
+from __future__ import annotations
+
+from biouuv.components.nrl.depth_control import (
+    DEFAULT_GAINS,
+    KQ_DEFAULT,
+    TS_DEFAULT,
+    DepthControllerConfig,
+    SampleAverager,
+)
+from biouuv.components.nrl.depth_control import DepthController as DepthControlLaw
+from biouuv.components.nrl.fmu_variables import DEFAULTS
+from biouuv.components.nrl.trim import hover_bias
+from biouuv.slave import BiouuvSlave, ComponentError, Var
+
+_HOVER = hover_bias(DEFAULTS)
+
+
+class DepthController(BiouuvSlave):
+    """NRL depth PID + K_q pitch-rate feedback, sampled every ts on stroke-averaged depth and pitch rate."""
+
+    VARIABLES = (
+        Var("kp", "parameter", DEFAULT_GAINS[0], "1/m", "proportional gain (on depth error)", min=0.0),
+        Var("ki", "parameter", DEFAULT_GAINS[1], "1/m.s", "integral gain", min=0.0),
+        Var("kd", "parameter", DEFAULT_GAINS[2], "s/m", "derivative gain (on the measured depth)", min=0.0),
+        Var("kq", "parameter", KQ_DEFAULT, "s/rad", "pitch-rate feedback gain through δ (paper: 0.2)"),
+        Var("ts", "parameter", TS_DEFAULT, "s", "sample time (whole strokes)", min=1e-3),
+        Var("fin_frequency", "parameter", DEFAULTS.fins.frequency, "Hz", "stroke rate; ts·f must be whole", min=0.01),
+        Var("delta0", "parameter", _HOVER, "1", "hover bias δ0: F̄_L(δ0) = W - B (default vehicle)", min=0.0, max=1.0),
+        Var(
+            "delta_min", "parameter", DEFAULTS.fins.delta_min, "1", "lower limit of δ (0: rigid ribs)", min=0.0, max=1.0
+        ),
+        Var(
+            "delta_max",
+            "parameter",
+            DEFAULTS.fins.delta_max,
+            "1",
+            "upper limit of δ (1: fully flexible)",
+            min=0.0,
+            max=1.0,
+        ),
+        Var("delta_init", "parameter", _HOVER, "1", "output until the first sample (bumpless start)", min=0.0, max=1.0),
+        Var("depth", "input", 0.0, "m", "measured depth (NED z, down +)"),
+        Var("q", "input", 0.0, "rad/s", "measured pitch rate"),
+        Var("depth_ref", "input", 0.0, "m", "depth set point"),
+        Var("delta", "output", 0.0, "1", "rib-deflection command δ (held between samples)"),
+        Var("depth_avg", "output", 0.0, "m", "mean depth over the last sample window"),
+        Var("q_avg", "output", 0.0, "rad/s", "mean pitch rate over the last sample window"),
+        Var("depth_error", "output", 0.0, "m", "z_ref - mean depth at the last sample"),
+        Var("integral", "output", 0.0, "m.s", "integral of the depth error"),
+    )
+    DEFAULT_EXPERIMENT = (0.0, 60.0, 0.01)
+    STATIC_ATTRIBUTES = ("config",)
+
+    def setup(self) -> None:
+        g = self.get
+        ts, f = g("ts"), g("fin_frequency")
+        if abs(ts * f - round(ts * f)) > 1e-9 or round(ts * f) < 1:
+            raise ComponentError(
+                f"ts = {ts} s is not a whole number of strokes at {f} Hz: the averages would alias the fin ripple"
+            )
+        if not g("delta_min") <= g("delta_init") <= g("delta_max"):
+            limits = f"[{g('delta_min')}, {g('delta_max')}]"
+            raise ComponentError(f"delta_init = {g('delta_init')} is outside [delta_min, delta_max] = {limits}")
+        self.config = DepthControllerConfig(
+            kp=g("kp"),
+            ki=g("ki"),
+            kd=g("kd"),
+            kq=g("kq"),
+            ts=ts,
+            delta0=g("delta0"),
+            delta_min=g("delta_min"),
+            delta_max=g("delta_max"),
+        )
+        self.law = DepthControlLaw(self.config)
+        self.started = False
+        self.window_start = self.time
+        self.depth_mean = SampleAverager()
+        self.q_mean = SampleAverager()
+        self.last = {"depth_avg": 0.0, "q_avg": 0.0, "depth_error": 0.0}
+
+    def step(self, t: float, h: float) -> None:
+        depth, q = self.get("depth"), self.get("q")
+        if not self.started:  # bumpless start at the first step (the inputs are connected by now)
+            self.law.initialise(depth, float(self.get("delta_init")))
+            self.last["depth_avg"] = depth
+            self.started = True
+        self.depth_mean = self.depth_mean.add(depth, h)
+        self.q_mean = self.q_mean.add(q, h)
+        if t + h - self.window_start >= self.config.ts - 1e-9:
+            z_avg, q_avg = self.depth_mean.mean(), self.q_mean.mean()
+            z_ref = self.get("depth_ref")
+            self.law.step(z_avg, q_avg, z_ref)
+            self.last = {"depth_avg": z_avg, "q_avg": q_avg, "depth_error": z_ref - z_avg}
+            self.window_start = t + h
+            self.depth_mean = SampleAverager()
+            self.q_mean = SampleAverager()
+
+    def compute_outputs(self, t: float) -> None:
+        state = self.law.state
+        delta = state.delta if self.started else float(self.get("delta_init"))
+        self.set("delta", float(delta))
+        for name, value in self.last.items():
+            self.set(name, float(value))
+        self.set("integral", float(state.integral))

@@ -1,0 +1,122 @@
+"""FMU wrapper: ``PectoralFin`` — the NRL vehicle's pectoral fin pair (``fins.PectoralFinPair``).
+
+Per fin, at stroke phase s = (t - t_stroke)·f (paper section 6.3; REFERENCE B2/B5; pair fits halved):
+
+- ``mean``:          F = F̄(δ)                  F̄_T = 0.06 + 0.06 δ + 0.12 δ², F̄_L = 0.1914 + 0.2742 δ  [N]
+- ``mean_sinusoid``: F = F̄(δ) + ½ p2p(δ) sin(2π s + φ)
+- ``time_history``:  F = table(δ, s), the bundled CSV ``data/fin_force_history.csv`` (synthetic — mean +
+  first and second harmonics with the fits' means and amplitudes; no CFD is available)
+
+Body load of both fins at the CB (paper eq. 4.8): τ = Σ_fins [f; r × f], r the fin roots (``fin_x``,
+±``fin_y``, ``fin_z``).
+
+**Latching** (paper section 6.4: one kinematics set per stroke): the stroke that starts at t_b uses the
+commands ``delta_left``/``delta_right`` present at t_b (limited to [0, 1]), and holds them for the whole
+stroke (1/f = 0.5 s); changes in between wait for the next stroke. At a stroke start the outputs
+therefore depend on the inputs at the same instant (declared as feedthrough); a stroke boundary that
+falls strictly inside a communication step latches the input held over that step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from biouuv.components.nrl.fins import FIN_MODES, FinForceTable, PectoralFinPair, fin_body_load, fin_pair_forces
+from biouuv.components.nrl.fins import mean_lift as fit_mean_lift
+from biouuv.components.nrl.fins import mean_thrust as fit_mean_thrust
+from biouuv.components.nrl.fmu_variables import DEFAULTS, tau_variables
+from biouuv.components.nrl.trim import hover_bias
+from biouuv.slave import BiouuvSlave, Var
+
+HISTORY_CSV = "data/fin_force_history.csv"
+_HOVER = hover_bias(DEFAULTS)
+_INPUTS = ("delta_left", "delta_right")
+
+
+class PectoralFin(BiouuvSlave):
+    """NRL pectoral fin pair: body load τ (eq. 4.8) from the rib deflections δ, latched per stroke."""
+
+    VARIABLES = (
+        Var(
+            "mode",
+            "parameter",
+            "mean_sinusoid",
+            description="time_history (bundled CSV) | mean_sinusoid | mean (paper Fig. 8)",
+            choices=FIN_MODES,
+        ),
+        Var("frequency", "parameter", DEFAULTS.fins.frequency, "Hz", "flapping frequency (paper: 2 Hz)", min=0.01),
+        Var(
+            "fin_x",
+            "parameter",
+            DEFAULTS.fin_x,
+            "m",
+            "fin roots, x (at the CB by default; estimate)",
+            min=-0.2,
+            max=0.2,
+        ),
+        Var("fin_y", "parameter", DEFAULTS.fin_y, "m", "fin roots, ±y (left at -y; estimate)", min=0.0, max=0.3),
+        Var("fin_z", "parameter", DEFAULTS.fin_z, "m", "fin roots, z (estimate)", min=-0.05, max=0.05),
+        Var("delta_left", "input", _HOVER, "1", "rib-deflection multiple command, left fin", min=0.0, max=1.0),
+        Var("delta_right", "input", _HOVER, "1", "rib-deflection multiple command, right fin", min=0.0, max=1.0),
+        *tau_variables("output", " from both fins (eq. 4.8)", depends=_INPUTS),
+        Var("delta_left_latched", "output", 0.0, "1", "δ of the current stroke, left", depends=_INPUTS),
+        Var("delta_right_latched", "output", 0.0, "1", "δ of the current stroke, right", depends=_INPUTS),
+        Var("thrust", "output", 0.0, "N", "thrust of the pair now (+x)", depends=_INPUTS),
+        Var("lift", "output", 0.0, "N", "lift of the pair now (up = -z)", depends=_INPUTS),
+        Var("thrust_mean", "output", 0.0, "N", "per-stroke mean thrust of the pair, F̄_T(δ)", depends=_INPUTS),
+        Var("lift_mean", "output", 0.0, "N", "per-stroke mean lift of the pair, F̄_L(δ)", depends=_INPUTS),
+        Var("phase", "output", 0.0, "1", "stroke phase s in [0, 1)"),
+    )
+    RESOURCES = (HISTORY_CSV,)
+    DEFAULT_EXPERIMENT = (0.0, 10.0, 0.01)
+    STATIC_ATTRIBUTES = ("params", "mode", "table")
+
+    def setup(self) -> None:
+        g = self.get
+        fits = dataclasses.replace(DEFAULTS.fins, frequency=float(g("frequency")))
+        self.params = dataclasses.replace(DEFAULTS, fin_x=g("fin_x"), fin_y=g("fin_y"), fin_z=g("fin_z"), fins=fits)
+        self.mode = g("mode")
+        # found relative to this file: the builder bundles the CSV beside the wrapper (RESOURCES)
+        here = Path(__file__).resolve().parent
+        self.table = FinForceTable(here / HISTORY_CSV) if self.mode == "time_history" else None
+        pair = self._pair()
+        pair.state = dataclasses.replace(pair.state, stroke_start=self.time)
+        self.fin_state = pair.state
+        self.at_stroke_start = True  # the first stroke starts now: it takes the inputs of this instant
+
+    def _pair(self, state=None) -> PectoralFinPair:
+        return PectoralFinPair(self.params, self.mode, table=self.table, state=state)
+
+    def _latched(self) -> PectoralFinPair:
+        """The pair as the outputs see it: at a stroke start, with the current inputs latched."""
+        pair = self._pair(self.fin_state)
+        if self.at_stroke_start:
+            pair.command(self.get("delta_left"), self.get("delta_right"))
+            pair.latch_now()
+        return pair
+
+    def step(self, t: float, h: float) -> None:
+        pair = self._latched()
+        pair.command(self.get("delta_left"), self.get("delta_right"))
+        pair.advance(t + h)  # latches the held command at each stroke boundary in (t, t + h]
+        self.fin_state = pair.state
+        self.at_stroke_start = abs(t + h - pair.state.stroke_start) <= 1e-9 * pair.period
+
+    def compute_outputs(self, t: float) -> None:
+        pair = self._latched()
+        s = pair.state
+        f_left, f_right = fin_pair_forces(
+            s.delta_left, s.delta_right, pair.phase(t), self.params, self.mode, self.table
+        )
+        self.set("tau", fin_body_load(f_left, f_right, self.params))
+        self.set("delta_left_latched", s.delta_left)
+        self.set("delta_right_latched", s.delta_right)
+        self.set("thrust", float(f_left[0] + f_right[0]))
+        self.set("lift", float(-(f_left[2] + f_right[2])))
+        fits = self.params.fins
+        self.set("thrust_mean", 0.5 * float(fit_mean_thrust(s.delta_left, fits) + fit_mean_thrust(s.delta_right, fits)))
+        self.set("lift_mean", 0.5 * float(fit_mean_lift(s.delta_left, fits) + fit_mean_lift(s.delta_right, fits)))
+        self.set("phase", float(np.mod(pair.phase(t), 1.0)))

@@ -1,0 +1,133 @@
+"""Operating points and Jacobians of the NRL dive plane (paper section 5, eq. 5.2-5.4; REFERENCE B3).
+
+Split from :mod:`linearise` so that the FMUs that need a trim or a linearisation (VehicleBody's trim
+start, LinearDivePlane, DepthController's hover bias) bundle only numpy/scipy code: :mod:`linearise`
+adds the python-control analysis on top and re-exports everything here.
+
+- :func:`hover_bias`: δ0 with F̄_L(δ0) = W - B.
+- :func:`nominal_point`: hover bias δ0, u0 from F̄_T(δ0) = hull drag, w = q = θ = 0; the model's
+  residual there is the paper's constant vector E.
+- :func:`find_trim`: exact steady level flight (u̇ = ẇ = q̇ = 0, ż = 0) solving for (u, w, θ, δ). With the
+  fins at the CB (default fin_x = 0) it is the nominal point (δ = δ0, θ = 0); with the lift ahead of the
+  CB (REFERENCE B5's x = +0.03 m) the vehicle trims nose-up and flies at w = u tanθ.
+- :func:`linearise_dive_plane`: central-difference Jacobians of the nonlinear dive-plane model
+  (vehicle.dive_plane_derivative with the mean fin forces) → A, B (paper eq. 5.2-5.4), state
+  [x, z, θ, u, w, q], inputs δ (through both fits), the pair forces (F_T, F_L) or the body load (X, Z, M).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.optimize import brentq, fsolve
+
+from .fins import fin_body_load, fin_pair_load, lift_slope, mean_lift, mean_thrust, thrust_slope
+from .parameters import NRLParameters
+from .vehicle import VehicleModel
+
+STATE_NAMES = ("x", "z", "theta", "u", "w", "q")
+
+
+def hover_bias(params: NRLParameters) -> float:
+    """δ0 with F̄_L(δ0) = W - B (zero pitch, fins alone hold the net weight): (W - B - 0.1914)/0.2742."""
+    c = params.fins.lift_mean
+    return (params.net_weight - c[0]) / c[1]
+
+
+def _fin_tau3(delta: float, params: NRLParameters) -> np.ndarray:
+    return fin_pair_load(delta, delta, 0.0, params, "mean")[[0, 2, 4]]
+
+
+def _tau3_forces(thrust: float, lift: float, params: NRLParameters) -> np.ndarray:
+    """Dive-plane load (X, Z, M) of pair forces split equally between the fins (eq. 4.8)."""
+    f = np.array([0.5 * thrust, 0.0, -0.5 * lift])
+    return fin_body_load(f, f, params)[[0, 2, 4]]
+
+
+def nominal_point(params: NRLParameters, model: VehicleModel | None = None) -> dict:
+    """δ0 (hover bias), u0 from F̄_T(δ0) = surge drag at w = θ = 0, and the residual E = f(x0, δ0)."""
+    model = model or VehicleModel(params)
+    d0 = hover_bias(params)
+
+    def surge(u: float) -> float:
+        return model.dive_plane_derivative(np.array([0, 0, 0, u, 0, 0]), _fin_tau3(d0, params))[3]
+
+    u0 = brentq(surge, 1e-4, 2.0)
+    x0 = np.array([0.0, 0.0, 0.0, u0, 0.0, 0.0])
+    E = model.dive_plane_derivative(x0, _fin_tau3(d0, params))
+    return {"delta": d0, "x": x0, "u": u0, "E": E}
+
+
+def find_trim(params: NRLParameters, model: VehicleModel | None = None) -> dict:
+    """Steady level flight: solve u̇ = ẇ = q̇ = 0 and ż = 0 for (u, w, θ, δ)."""
+    model = model or VehicleModel(params)
+    nom = nominal_point(params, model)
+
+    def residual(y: np.ndarray) -> np.ndarray:
+        u, w, th, d = y
+        xd = model.dive_plane_derivative(np.array([0.0, 0.0, th, u, w, 0.0]), _fin_tau3(d, params))
+        return np.array([xd[3], xd[4], xd[5], xd[1]])
+
+    y, _, ier, msg = fsolve(residual, [nom["u"], 0.0, 0.0, nom["delta"]], full_output=True, xtol=1e-13)
+    if ier != 1:
+        raise RuntimeError(f"trim did not converge: {msg}")
+    u, w, th, d = y
+    return {
+        "delta": float(d),
+        "u": float(u),
+        "w": float(w),
+        "theta": float(th),
+        "x": np.array([0.0, 0.0, th, u, w, 0.0]),
+        "residual": float(np.max(np.abs(residual(y)))),
+        "thrust": float(mean_thrust(d, params.fins)),
+        "lift": float(mean_lift(d, params.fins)),
+    }
+
+
+def numerical_jacobian(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, rel: float = 1e-6) -> np.ndarray:
+    """Central-difference Jacobian ∂f/∂x, step rel·max(1, |x_i|)."""
+    x = np.asarray(x, dtype=float)
+    f0 = np.asarray(f(x))
+    J = np.zeros((f0.size, x.size))
+    for i in range(x.size):
+        h = rel * max(1.0, abs(x[i]))
+        e = np.zeros_like(x)
+        e[i] = h
+        J[:, i] = (np.asarray(f(x + e)) - np.asarray(f(x - e))) / (2 * h)
+    return J
+
+
+def linearise_dive_plane(params: NRLParameters, point: dict | None = None) -> dict:
+    """A (6×6), B_delta (6×1), B_forces (6×2, pair thrust and lift), B_tau (6×3), E at an operating point.
+
+    ẋ ≈ A (x - x0) + B (u - u0) + E, E = f(x0, u0) (at a trim only ẋ = u0 cosθ0 + w0 sinθ0 is nonzero).
+    Inputs: δ (B_delta, both fits), the pair forces (F_T, F_L) (B_forces), or the external body load
+    τ3 = (X, Z, M) [N, N, N·m] at the CB (B_tau, about tau0 = the mean fin load at δ0; this is the input
+    of the LinearDivePlane FMU, whose fins come from the PectoralFin FMU as for VehicleBody).
+    point: find_trim(...) (default) or nominal_point.
+    """
+    model = VehicleModel(params)
+    pt = point if point is not None else find_trim(params, model)
+    x0, d0 = np.asarray(pt["x"], float), float(pt["delta"])
+    A = numerical_jacobian(lambda x: model.dive_plane_derivative(x, _fin_tau3(d0, params)), x0)
+    B_delta = numerical_jacobian(lambda d: model.dive_plane_derivative(x0, _fin_tau3(d[0], params)), np.array([d0]))
+    T0, L0 = float(mean_thrust(d0, params.fins)), float(mean_lift(d0, params.fins))
+    B_forces = numerical_jacobian(
+        lambda f: model.dive_plane_derivative(x0, _tau3_forces(f[0], f[1], params)), np.array([T0, L0])
+    )
+    tau0 = _fin_tau3(d0, params)
+    B_tau = numerical_jacobian(lambda tau: model.dive_plane_derivative(x0, tau), tau0)
+    E = model.dive_plane_derivative(x0, tau0)
+    return {
+        "A": A,
+        "B_delta": B_delta,
+        "B_forces": B_forces,
+        "B_tau": B_tau,
+        "tau0": tau0,
+        "E": E,
+        "x0": x0,
+        "delta0": d0,
+        "lift_slope": lift_slope(params.fins),
+        "thrust_slope": thrust_slope(d0, params.fins),
+    }

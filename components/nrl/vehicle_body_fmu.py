@@ -1,0 +1,136 @@
+"""FMU wrapper: ``VehicleBody`` — the NRL vehicle's body: rigid body + added mass + hull loads + restoring
+forces (``vehicle.VehicleModel``), 6-DOF or dive plane, integrated by RK4 sub-steps.
+
+Paper section 4.5 / REFERENCE B1 (6-DOF, ``mode = "6dof"``), state x = [η; ν] (12):
+
+    M ν̇ + C(ν) ν + D(ν) ν + g(η) = τ,   η̇ = J(η) ν,   M = M_RB + M_A,  C = C_RB + C_A
+
+and the dive-plane reduction of paper eq. 5.1 (``mode = "dive_plane"``), state [x, z, θ, u, w, q] (6),
+load (X, Z, M) (the lateral components of τ are ignored). τ is the external load, the fins' (eq. 4.8),
+held over each communication step; every other load is computed inside, at every RK4 stage:
+
+- the added mass M_A stays with M_RB: strip theory gives 4.6× the rigid mass in heave and 6.0× the pitch
+  inertia (REFERENCE B4's "≈ 8×" is against the paper's 2.2 lb); an added-mass force sent across an FMU
+  boundary from the previous step's acceleration would multiply the acceleration error by that ratio at
+  every step (REFERENCE A5);
+- the velocity-dependent hull and tail loads -D(ν)ν (eq. 4.5) stay too: hull.hull_load cancels the Munk
+  moment of C_A(ν)ν (its "Kutta correction"), so the two halves of one physical moment live together.
+
+Initial state from the parameters ``x0`` … ``r0``; with ``start_at_trim`` the pitch angle, surge and heave
+velocities are replaced by the level-flight trim (trim.find_trim: mean fin forces of the fins at
+``fin_x``, ``fin_z``), so a scenario starts in steady flight.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from biouuv.components.nrl.fmu_variables import VEHICLE_PARAMETERS, tau_variables, vehicle_parameters
+from biouuv.components.nrl.trim import find_trim
+from biouuv.components.nrl.vehicle import DIVE, VehicleModel
+from biouuv.slave import BiouuvSlave, ComponentError, Var
+
+MODES = ("6dof", "dive_plane")
+_INITIAL = (
+    ("x0", "m", "initial north position"),
+    ("y0", "m", "initial east position"),
+    ("depth0", "m", "initial depth (NED z)"),
+    ("phi0", "rad", "initial roll angle"),
+    ("theta0", "rad", "initial pitch angle (replaced by the trim with start_at_trim)"),
+    ("psi0", "rad", "initial yaw angle"),
+    ("u0", "m/s", "initial surge velocity (replaced by the trim with start_at_trim)"),
+    ("v0", "m/s", "initial sway velocity"),
+    ("w0", "m/s", "initial heave velocity (replaced by the trim with start_at_trim)"),
+    ("p0", "rad/s", "initial roll rate"),
+    ("q0", "rad/s", "initial pitch rate"),
+    ("r0", "rad/s", "initial yaw rate"),
+)
+_RANGES = {"theta0": {"min": -1.5, "max": 1.5}, "phi0": {"min": -3.15, "max": 3.15}}  # Euler angles: |θ| < 90°
+_LATERAL_INITIAL = ("y0", "phi0", "psi0", "v0", "p0", "r0")
+_OUTPUTS = (
+    ("x", "m", "north position (NED)"),
+    ("y", "m", "east position (NED)"),
+    ("z", "m", "depth, NED z (down +)"),
+    ("phi", "rad", "roll angle"),
+    ("theta", "rad", "pitch angle (nose up +)"),
+    ("psi", "rad", "yaw angle"),
+    ("u", "m/s", "surge velocity (body x)"),
+    ("v", "m/s", "sway velocity (body y)"),
+    ("w", "m/s", "heave velocity (body z, down +)"),
+    ("p", "rad/s", "roll rate"),
+    ("q", "rad/s", "pitch rate"),
+    ("r", "rad/s", "yaw rate"),
+)
+_DIVE_STATE = (0, 2, 4, 6, 8, 10)  # [x, z, θ, u, w, q] within [η; ν]
+
+
+def rk4(f, x: np.ndarray, h: float, n: int) -> np.ndarray:
+    """n classical Runge–Kutta steps of size h/n for ẋ = f(x) (4th order, local error O((h/n)⁵))."""
+    dt = h / n
+    for _ in range(n):
+        k1 = f(x)
+        k2 = f(x + 0.5 * dt * k1)
+        k3 = f(x + 0.5 * dt * k2)
+        k4 = f(x + dt * k3)
+        x = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return x
+
+
+class VehicleBody(BiouuvSlave):
+    """NRL pectoral-fin UUV body: M ν̇ + C(ν)ν + D(ν)ν + g(η) = τ (6-DOF or dive plane), RK4 sub-steps."""
+
+    VARIABLES = (
+        Var("mode", "parameter", "6dof", description="6dof | dive_plane (paper eq. 5.1)", choices=MODES),
+        Var("substep", "parameter", 0.01, "s", "largest RK4 sub-step inside a communication step", min=1e-6),
+        *VEHICLE_PARAMETERS,
+        Var("start_at_trim", "parameter", False, description="start at level-flight trim (theta, u, w)"),
+        *(Var(name, "parameter", 0.0, unit, text, **_RANGES.get(name, {})) for name, unit, text in _INITIAL),
+        *tau_variables("input", " (external, e.g. the fins; dive_plane uses X, Z, M)"),
+        *(Var(name, "output", 0.0, unit, text) for name, unit, text in _OUTPUTS),
+        Var("depth", "output", 0.0, "m", "depth (= z)"),
+        Var("speed", "output", 0.0, "m/s", "speed through the water |(u, v, w)|"),
+    )
+    DEFAULT_EXPERIMENT = (0.0, 60.0, 0.01)
+    STATIC_ATTRIBUTES = ("model", "six_dof", "rhs")
+
+    def setup(self) -> None:
+        params = vehicle_parameters(self)
+        self.model = VehicleModel(params)
+        self.six_dof = self.get("mode") == "6dof"
+        x = np.array([self.get(name) for name, _, _ in _INITIAL], dtype=float)
+        if self.get("start_at_trim"):
+            trim = find_trim(params, self.model)
+            x[4], x[6], x[8] = trim["theta"], trim["u"], trim["w"]
+        if self.six_dof:
+            self.state_vector = x
+            model = self.model
+            self.rhs = lambda s, tau: model.state_derivative(s, tau)
+        else:
+            lateral = [name for name in _LATERAL_INITIAL if self.get(name) != 0.0]
+            if lateral:
+                raise ComponentError(f"mode dive_plane has no lateral states: {', '.join(lateral)} must be 0")
+            self.state_vector = x[list(_DIVE_STATE)]
+            model = self.model
+            self.rhs = lambda s, tau: model.dive_plane_derivative(s, tau[DIVE])
+
+    def step(self, t: float, h: float) -> None:
+        tau = self.get("tau")
+        n = max(1, math.ceil(h / self.get("substep") - 1e-9))
+        self.state_vector = rk4(lambda s: self.rhs(s, tau), self.state_vector, h, n)
+
+    def full_state(self) -> np.ndarray:
+        """[η; ν] (12,): the dive-plane state embedded with the lateral states zero."""
+        if self.six_dof:
+            return self.state_vector
+        x = np.zeros(12)
+        x[list(_DIVE_STATE)] = self.state_vector
+        return x
+
+    def compute_outputs(self, t: float) -> None:
+        x = self.full_state()
+        for i, (name, _, _) in enumerate(_OUTPUTS):
+            self.set(name, float(x[i]))
+        self.set("depth", float(x[2]))
+        self.set("speed", float(math.sqrt(x[6] ** 2 + x[7] ** 2 + x[8] ** 2)))
