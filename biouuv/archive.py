@@ -4,15 +4,21 @@ An FMU or SSP file from another tool is input we did not write. Extraction refus
 - members whose path is absolute, has a drive letter or backslash, or climbs out with ``..`` (zip-slip);
 - symbolic links (a link could point outside the target folder);
 - archives whose declared or actual uncompressed size exceeds :data:`MAX_TOTAL_BYTES`, with more than
-  :data:`MAX_MEMBERS` members, or a member compressed more than :data:`MAX_RATIO` : 1 (zip bombs).
+  :data:`MAX_MEMBERS` members, or a member compressed more than :data:`MAX_RATIO` : 1 (zip bombs);
+- two members of the same name (which one a reader sees would depend on the reader);
+- archives that are damaged, encrypted or use an unsupported compression (a clear message, not a crash).
 XML files are refused when they declare a DTD or entities (``<!DOCTYPE``/``<!ENTITY``): FMI and SSP
-schemas need neither, and entity expansion is the way to XXE and "billion laughs" attacks.
+schemas need neither, and entity expansion is the way to XXE and "billion laughs" attacks. They must be
+UTF-8 (as FMI and SSP require): a UTF-16 file could hide ``<!DOCTYPE`` from a byte search, so NUL bytes
+and an ``encoding`` other than UTF-8 in the XML declaration are refused too.
 """
 
 from __future__ import annotations
 
+import re
 import stat
 import zipfile
+import zlib
 from pathlib import Path, PurePosixPath
 
 MAX_TOTAL_BYTES = 2 * 1024**3  # 2 GiB uncompressed
@@ -43,48 +49,85 @@ def _check_member(archive: Path, info: zipfile.ZipInfo) -> PurePosixPath:
     return path
 
 
+_READ_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, OSError, NotImplementedError, RuntimeError, ValueError)
+
+
 def safe_extract(archive: Path, target: Path) -> None:
     """Extract ``archive`` into ``target`` after the checks above; raises :class:`ArchiveError`."""
     archive = Path(archive)
     target = Path(target).resolve()
     try:
         zf = zipfile.ZipFile(archive)
-    except (zipfile.BadZipFile, OSError) as exc:
+    except (*_READ_ERRORS,) as exc:
         raise ArchiveError(f"{archive}: not a zip archive ({exc})") from exc
-    with zf:
-        members = zf.infolist()
-        if len(members) > MAX_MEMBERS:
-            raise ArchiveError(f"{archive}: refused: {len(members)} members (limit {MAX_MEMBERS})")
-        declared = sum(m.file_size for m in members)
-        if declared > MAX_TOTAL_BYTES:
-            raise ArchiveError(
-                f"{archive}: refused: {declared / 1024**3:.1f} GiB uncompressed (limit "
-                f"{MAX_TOTAL_BYTES / 1024**3:.0f} GiB) — a zip bomb or not an FMU"
-            )
-        written = 0
-        for info in members:
-            rel = _check_member(archive, info)
-            dest = target.joinpath(*rel.parts)
-            if not dest.resolve().is_relative_to(target):
-                raise ArchiveError(f"{archive}: refused member {info.filename!r}: escapes the target folder")
-            if info.is_dir():
-                dest.mkdir(parents=True, exist_ok=True)
-                continue
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            with zf.open(info) as src, open(dest, "wb") as out:
-                while chunk := src.read(_CHUNK):
-                    written += len(chunk)
-                    if written > MAX_TOTAL_BYTES:  # the declared sizes lied
-                        raise ArchiveError(f"{archive}: refused: expands beyond {MAX_TOTAL_BYTES} bytes")
-                    out.write(chunk)
-            if (info.external_attr >> 16) & 0o111:
-                dest.chmod(0o755)
+    try:
+        with zf:
+            _extract(zf, archive, target)
+    except ArchiveError:
+        raise
+    except _READ_ERRORS as exc:
+        raise ArchiveError(f"{archive}: damaged or unsupported zip archive ({type(exc).__name__}: {exc})") from exc
+
+
+def _extract(zf: zipfile.ZipFile, archive: Path, target: Path) -> None:
+    members = zf.infolist()
+    if len(members) > MAX_MEMBERS:
+        raise ArchiveError(f"{archive}: refused: {len(members)} members (limit {MAX_MEMBERS})")
+    declared = sum(m.file_size for m in members)
+    if declared > MAX_TOTAL_BYTES:
+        raise ArchiveError(
+            f"{archive}: refused: {declared / 1024**3:.1f} GiB uncompressed (limit "
+            f"{MAX_TOTAL_BYTES / 1024**3:.0f} GiB) — a zip bomb or not an FMU"
+        )
+    names: set[str] = set()
+    plan: list[tuple[zipfile.ZipInfo, Path]] = []
+    for info in members:  # every member is checked before anything is written
+        rel = _check_member(archive, info)
+        key = info.filename.rstrip("/")
+        if key in names:
+            raise ArchiveError(f"{archive}: refused: the member {info.filename!r} appears twice")
+        names.add(key)
+        dest = target.joinpath(*rel.parts)
+        if not dest.resolve().is_relative_to(target):
+            raise ArchiveError(f"{archive}: refused member {info.filename!r}: escapes the target folder")
+        plan.append((info, dest))
+    written = 0
+    for info, dest in plan:
+        if info.is_dir():
+            dest.mkdir(parents=True, exist_ok=True)
+            continue
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        with zf.open(info) as src, open(dest, "wb") as out:
+            while chunk := src.read(_CHUNK):
+                written += len(chunk)
+                if written > MAX_TOTAL_BYTES:  # the declared sizes lied
+                    raise ArchiveError(f"{archive}: refused: expands beyond {MAX_TOTAL_BYTES} bytes")
+                out.write(chunk)
+        if (info.external_attr >> 16) & 0o111:
+            dest.chmod(0o755)
+
+
+_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*?\bencoding\s*=\s*["']([^"']*)["']""", re.IGNORECASE)
 
 
 def check_xml_text(data: bytes, where: str) -> None:
-    """Refuse XML that declares a DTD or entities (XXE, billion laughs)."""
-    head = data.upper()
-    if b"<!DOCTYPE" in head or b"<!ENTITY" in head:
+    """Refuse XML that declares a DTD or entities (XXE, billion laughs), or that is not UTF-8."""
+    if b"\x00" in data:
+        raise ArchiveError(f"{where}: refused: the XML is not UTF-8 (it has NUL bytes; FMI/SSP files are UTF-8)")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ArchiveError(
+            f"{where}: refused: the XML is not UTF-8 (byte {exc.start}; FMI/SSP files are UTF-8)"
+        ) from None
+    m = _ENCODING.match(data.removeprefix(b"\xef\xbb\xbf"))
+    if m and m.group(1).decode("ascii", "replace").lower().replace("_", "-") not in ("utf-8", "utf8"):
+        raise ArchiveError(
+            f"{where}: refused: the XML declares encoding {m.group(1).decode('ascii', 'replace')!r}; "
+            "FMI/SSP files are UTF-8"
+        )
+    head = text.upper()
+    if "<!DOCTYPE" in head or "<!ENTITY" in head:
         raise ArchiveError(f"{where}: refused: the XML declares a DTD or entities, which FMI/SSP files never need")
 
 

@@ -77,7 +77,12 @@ class CheckAccumulator:
         self.nan_seen = False
 
     def add_block(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
-        """Feed recorded samples; only those inside the window ``after ≤ t ≤ before`` count."""
+        """Feed recorded samples; only those inside the window ``after ≤ t ≤ before`` count (huge values
+        overflow to inf quietly: the check then fails on its value, with no warning printed)."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            self._add_block(t, value, reference, denominator)
+
+    def _add_block(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         spec = self.spec
         mask = np.ones(t.shape, dtype=bool)
         if spec.after is not None:

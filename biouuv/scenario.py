@@ -26,6 +26,7 @@ from typing import Any
 import yaml
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+MAX_STEPS = 1e10  # base steps in one run
 TOP_LEVEL_KEYS = {
     "name": "str",
     "description": "str",
@@ -54,8 +55,10 @@ COMPONENT_KEYS = {
     "step": "number",
     "timeout": "number",
     "isolate": "bool",
+    "retry_on_discard": "int",
     "description": "str",
 }
+MAX_RETRY_HALVINGS = 30
 CONNECTION_KEYS = {"from": "str", "to": "str"}
 EVENT_KEYS = {"time": "number", "set": "map", "bias": "map", "description": "str"}
 #: Check metrics: key → what it limits. Exactly one per check.
@@ -179,18 +182,45 @@ _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _con
 _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
 
+_TAG_PROBLEM = re.compile(r"could not determine a constructor for the tag '([^']*)'")
+
+
 def load_yaml(text: str, file: Path | str) -> Any:
-    """Parse YAML safely, turning every parser error into a :class:`ScenarioError` with its line."""
+    """Parse YAML safely, turning every parser error into a :class:`ScenarioError` with its line.
+
+    Only plain data is built (mappings, lists, strings, numbers, booleans, null): a tag that asks for an
+    object (``!!python/object/apply:os.system``, ``!!python/name:…``) is refused with its line."""
     try:
         return yaml.load(text, Loader=_LineLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
         problem = exc.problem or str(exc)
+        tag = _TAG_PROBLEM.search(problem)
+        if tag:
+            name = tag.group(1).replace("tag:yaml.org,2002:", "!!")
+            raise ScenarioError(
+                f"the YAML tag '{name}' is not allowed: a scenario is plain data (mappings, lists, numbers, "
+                "strings, booleans); nothing in it is constructed or executed",
+                file,
+                line,
+            ) from None
         context = f" ({exc.context})" if exc.context and exc.problem else ""
-        raise ScenarioError(f"YAML syntax error: {problem}{context}", file, line) from None
+        began = exc.context_mark
+        if exc.context and began is not None and mark is not None and began.line != mark.line:
+            context = f" ({exc.context} that starts at line {began.line + 1})"
+        hint = ""
+        source_line = text.splitlines()[line - 1] if line and line <= len(text.splitlines()) else ""
+        if "[" in source_line and ("{" in source_line or source_line.count("[") > 1):
+            hint = (
+                " — inside {...} or [...] a name with brackets must be quoted ('plant.q[1]'),"
+                " or use the block style (one '- item' or 'key: value' per line)"
+            )
+        raise ScenarioError(f"YAML syntax error: {problem}{context}{hint}", file, line) from None
     except yaml.YAMLError as exc:
         raise ScenarioError(f"YAML error: {exc}", file) from None
+    except RecursionError:
+        raise ScenarioError("YAML error: the document is nested too deeply", file) from None
 
 
 # ---- the scenario objects -----------------------------------------------------------------------------
@@ -215,9 +245,11 @@ class ComponentSpec:
     start: dict[str, Any] = field(default_factory=dict)
     start_lines: dict[str, int] = field(default_factory=dict)
     step: float | None = None
-    timeout: float | None = None
-    isolate: bool = False
+    timeout: float | None = None  # seconds per FMI call
+    isolate: bool = False  # run in a worker process
+    retry_on_discard: int | None = None  # halvings of a discarded step
     description: str = ""
+    key_lines: dict[str, int] = field(default_factory=dict)
 
 
 @dataclass
@@ -388,12 +420,16 @@ def parse_signal(text: str, file: Path, line: int | None, key: str) -> SignalRef
 
 
 def expand_values(values: dict[str, Any]) -> dict[str, Any]:
-    """A list value sets an indexed vector: ``{a: [1, 2]}`` → ``{"a[1]": 1, "a[2]": 2}``."""
+    """A list value sets an indexed vector: ``{a: [1, 2]}`` → ``{"a[1]": 1, "a[2]": 2}`` (also with a unit:
+    ``{a: {value: [1, 2], unit: m}}``)."""
     out: dict[str, Any] = {}
     for name, value in values.items():
         if isinstance(value, list):
             for i, item in enumerate(value, start=1):
                 out[f"{name}[{i}]"] = item
+        elif isinstance(value, dict) and isinstance(value.get("value"), list):
+            for i, item in enumerate(value["value"], start=1):
+                out[f"{name}[{i}]"] = {"value": item, "unit": value["unit"]}
         else:
             out[name] = value
     return out
@@ -404,13 +440,24 @@ def _parse_value(value: Any, file: Path, line: int | None, key: str) -> Any:
     if isinstance(value, dict):
         if set(value) != {"value", "unit"}:
             raise ScenarioError("a value with a unit is written {value: NUMBER, unit: UNIT}", file, line, key)
-        if isinstance(value["value"], bool) or not isinstance(value["value"], (int, float, list)):
-            raise ScenarioError(f"expected a number for 'value', found {_describe(value['value'])}", file, line, key)
-        return {"value": value["value"], "unit": str(value["unit"])}
+        number, unit = value["value"], value["unit"]
+        numbers = number if isinstance(number, list) else [number]
+        for item in numbers:
+            if isinstance(item, bool) or not isinstance(item, (int, float)):
+                raise ScenarioError(f"expected a number for 'value', found {_describe(item)}", file, line, key)
+            if not math.isfinite(item):
+                raise ScenarioError(f"expected a finite number for 'value', found {item}", file, line, key)
+        if not isinstance(unit, str) or not unit.strip():
+            raise ScenarioError(f"expected a unit name for 'unit', found {_describe(unit)}", file, line, key)
+        return {"value": list(number) if isinstance(number, list) else number, "unit": unit}
     if isinstance(value, list):
+        if not value:
+            raise ScenarioError("an empty list sets nothing (a list sets the elements of a vector)", file, line, key)
         for item in value:
             if not isinstance(item, (int, float, bool, str)):
                 raise ScenarioError(f"list items must be scalars, found {_describe(item)}", file, line, key)
+            if isinstance(item, float) and not math.isfinite(item):
+                raise ScenarioError(f"expected finite numbers, found {item}", file, line, key)
         return list(value)
     if value is None or not isinstance(value, (int, float, bool, str)):
         raise ScenarioError(f"expected a number, boolean or string, found {_describe(value)}", file, line, key)
@@ -453,6 +500,20 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         raise r.fail(f"the step must be positive, found {step}", exp.key_lines["step"], "experiment.step")
     if stop <= start:
         raise r.fail(f"stop ({stop}) must be after start ({start})", exp.key_lines["stop"], "experiment.stop")
+    n_steps = (stop - start) / step
+    if not math.isfinite(n_steps) or n_steps > MAX_STEPS:
+        raise r.fail(
+            f"{n_steps:.3g} steps of {step:g} s from {start:g} to {stop:g} s is more than the {MAX_STEPS:.0e} a run "
+            "may take",
+            exp.key_lines["step"],
+            "experiment.step",
+        )
+    if round(n_steps) < 1:
+        raise r.fail(
+            f"the step {step:g} s is longer than the experiment ({start:g} to {stop:g} s)",
+            exp.key_lines["step"],
+            "experiment.step",
+        )
     algorithm = e.get("algorithm", "gauss-seidel")
     if algorithm not in ALGORITHMS:
         raise r.fail(
@@ -487,7 +548,9 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         cm = r.expect_map(body, key, line)
         r.check_keys(cm, COMPONENT_KEYS, key, ("fmu",))
         c = {k: r.typed(cm, k, kind, key) for k, kind in COMPONENT_KEYS.items() if k in cm}
-        spec = ComponentSpec(inst, c["fmu"], line, description=c.get("description", ""))
+        spec = ComponentSpec(inst, c["fmu"], line, description=c.get("description", ""), key_lines=dict(cm.key_lines))
+        if not c["fmu"].strip():
+            raise r.fail("names no FMU (a name in fmus/ or a path to a .fmu file)", cm.key_lines["fmu"], f"{key}.fmu")
         for section in ("parameters", "start"):
             if section in cm:
                 target = getattr(spec, section)
@@ -510,6 +573,15 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
                 raise r.fail("the timeout must be positive (seconds)", cm.key_lines["timeout"], f"{key}.timeout")
             spec.timeout = c["timeout"]
         spec.isolate = c.get("isolate", False)
+        if "retry_on_discard" in c:
+            n = c["retry_on_discard"]
+            if not 1 <= n <= MAX_RETRY_HALVINGS:
+                raise r.fail(
+                    f"the number of halvings of a discarded step must be 1 to {MAX_RETRY_HALVINGS}, found {n}",
+                    cm.key_lines["retry_on_discard"],
+                    f"{key}.retry_on_discard",
+                )
+            spec.retry_on_discard = n
         components[inst] = spec
 
     def signal(text: Any, line: int | None, key: str, must_exist: bool = True) -> SignalRef:
@@ -705,4 +777,6 @@ def apply_override(scenario: Scenario, text: str) -> None:
 
 def _is_multiple(value: float, base: float) -> bool:
     ratio = value / base
+    if not math.isfinite(ratio) or ratio > 1e15:
+        return False
     return ratio >= 1 - 1e-9 and abs(ratio - round(ratio)) < 1e-9 * max(1.0, ratio)

@@ -18,6 +18,7 @@ Phases (each error names the scenario file and line, or the component, time and 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -45,11 +46,21 @@ from biouuv.cosim.algorithms import (
 )
 from biouuv.cosim.fmu import FmuCallError, FmuDescription, FmuError, FmuInstance, VariableInfo
 from biouuv.cosim.graph import Connection, Plan, make_plan, resolve_connections
+from biouuv.cosim.guards import (
+    SIGNAL_GRACE_S,
+    CallInfo,
+    DiscardRetry,
+    RetryRecord,
+    Watchdog,
+    WatchedInstance,
+    hard_exit,
+)
 from biouuv.cosim.recorder import CsvRecorder
 from biouuv.scenario import CheckSpec, PlotSpec, Scenario, ScenarioError, SignalRef, did_you_mean
 
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_SIM_FAILED = 0, 1, 2, 3
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
+MAX_STEPS = 1e10
 _WILDCARD = re.compile(r"\[\*\]")
 
 
@@ -66,6 +77,11 @@ class RunOptions:
     progress: bool | None = None  # None: when stderr is a terminal
     build: bool = True
     log: Any = None  # callable(str) for progress messages; default: stderr
+    #: rewrite summary.json with status "running" at most this often while stepping [s]; None: never
+    status_interval: float | None = 2.0
+    #: SIGINT/SIGTERM not answered within SIGNAL_GRACE_S (main thread stuck in an FMU) end the process
+    #: after saving results and summary (only when run from the main thread)
+    escalate_signals: bool = True
 
 
 @dataclass
@@ -104,13 +120,15 @@ def resolve_fmu_paths(scenario: Scenario, fmu_dir: Path, build: bool, options: R
     for name, comp in scenario.components.items():
         ref = comp.fmu
         key = f"components.{name}.fmu"
+        if "\x00" in ref:
+            raise scenario.error("an FMU name or path cannot contain a NUL character", comp.line, key)
         if ref.endswith(".fmu") or "/" in ref or os.sep in ref:
             path = Path(ref)
             if not path.is_absolute():
-                path = (scenario.path.parent / path).resolve()
-            if not path.is_file():
+                path = scenario.path.parent / path
+            if not _is_file(path):
                 raise scenario.error(f"FMU file not found: {path}", comp.line, key)
-            paths[name] = path
+            paths[name] = path.resolve()
             continue
         if components is None:
             try:
@@ -125,7 +143,7 @@ def resolve_fmu_paths(scenario: Scenario, fmu_dir: Path, build: bool, options: R
                     build_component(components[ref], fmu_dir)
             except BuildError as exc:
                 raise scenario.error(f"cannot build component {ref}: {exc}", comp.line, key) from exc
-        if not path.is_file():
+        if not _is_file(path):
             known = sorted(set(components) | {p.stem for p in fmu_dir.glob("*.fmu")})
             raise scenario.error(
                 f"unknown FMU '{ref}'{did_you_mean(ref, known)}: no {path} and no component of that name "
@@ -135,6 +153,14 @@ def resolve_fmu_paths(scenario: Scenario, fmu_dir: Path, build: bool, options: R
             )
         paths[name] = path
     return paths
+
+
+def _is_file(path: Path) -> bool:
+    """``path.is_file()``, False also for names the OS refuses (too long, …)."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
 
 
 # ---- signals and wildcards ----------------------------------------------------------------------------
@@ -169,7 +195,7 @@ class Simulation:
     def __init__(self, scenario: Scenario, options: RunOptions):
         self.scenario = scenario
         self.options = options
-        self.base_step = options.step or scenario.step
+        self.base_step = options.step if options.step is not None else scenario.step
         self.stop_time = options.stop if options.stop is not None else scenario.stop
         self.algorithm_name = options.algorithm or scenario.algorithm
         if self.stop_time <= scenario.start:
@@ -178,6 +204,22 @@ class Simulation:
             raise ScenarioError(f"step must be positive, found {self.base_step}", "--step")
         if self.algorithm_name not in ALGORITHMS:
             raise ScenarioError(f"unknown algorithm '{self.algorithm_name}'", "--algorithm")
+        if not (math.isfinite(self.base_step) and math.isfinite(self.stop_time)):
+            raise ScenarioError("the stop time and the step must be finite numbers", "--stop-time/--step")
+        ratio = (self.stop_time - scenario.start) / self.base_step
+        if not math.isfinite(ratio) or ratio > MAX_STEPS:
+            raise ScenarioError(
+                f"{ratio:.3g} steps of {self.base_step:g} s from {scenario.start:g} to {self.stop_time:g} s is more "
+                f"than the {MAX_STEPS:.0e} a run may take",
+                "--stop-time/--step",
+            )
+        self.n_steps = round(ratio)
+        if self.n_steps < 1:
+            raise ScenarioError(
+                f"the step {self.base_step:g} s is longer than the experiment ({scenario.start:g} to "
+                f"{self.stop_time:g} s)",
+                "--step",
+            )
         self.out_dir = options.out_dir or Path("results") / scenario.name
         self.fmu_dir = options.fmu_dir or default_fmu_dir(scenario.path)
         self.descriptions: dict[str, FmuDescription] = {}
@@ -189,6 +231,23 @@ class Simulation:
         self.events_applied: list[dict] = []
         self.plan: Plan | None = None
         self._current_values: dict[tuple[str, str], Any] = {}
+        self.retries: dict[str, dict] = {}  # component → recovered discarded steps (summary "discard_retries")
+        self._retries_reported: set[str] = set()
+        # failure handling (see _emergency): what the watchdog thread may need while the main thread is stuck
+        self._phase = "prepared"  # → initialisation → stepping → finishing → written → done
+        self._emergency_lock = threading.Lock()
+        self._summary: dict[str, Any] = {}
+        self._recorder: CsvRecorder | None = None
+        self._accumulators: list = []
+        self._watchdog: Watchdog | None = None
+        self._exit_code = EXIT_SIM_FAILED
+        self._t0 = 0.0
+        end = scenario.start + self.n_steps * self.base_step
+        if abs(end - self.stop_time) > 1e-9 * max(1.0, abs(self.stop_time)):
+            self.warnings.append(
+                f"the stop time {self.stop_time:g} s is not a whole number of steps of {self.base_step:g} s from "
+                f"{scenario.start:g} s: the run ends at {end:.9g} s"
+            )
 
     # ---- phase 1 + 2 ----------------------------------------------------------------------------------
     def prepare(self) -> Plan:
@@ -213,6 +272,7 @@ class Simulation:
                     comp.line,
                     f"components.{name}.step",
                 )
+            self._check_options(name, comp, desc)
             fixed_step = desc.default_step if not desc.can_handle_variable_step else None
             if fixed_step is not None and abs(fixed_step - k * self.base_step) > 1e-12:
                 self.warnings.append(
@@ -236,6 +296,27 @@ class Simulation:
                     self.record_names.append(extra)
         return self.plan
 
+    def _check_options(self, name: str, comp: Any, desc: FmuDescription) -> None:
+        """``retry_on_discard`` needs FMU state and variable steps; say so before anything runs."""
+        if not comp.retry_on_discard:
+            return
+        key = f"components.{name}.retry_on_discard"
+        line = comp.key_lines.get("retry_on_discard", comp.line)
+        if not desc.can_get_set_state:
+            raise self.scenario.error(
+                f"{desc.path.name} cannot get and set its FMU state (canGetAndSetFMUstate is not true), which "
+                "retrying a discarded step needs (the state before the step is restored); remove the option",
+                line,
+                key,
+            )
+        if not desc.can_handle_variable_step:
+            raise self.scenario.error(
+                f"{desc.path.name} cannot handle a variable communication step "
+                "(canHandleVariableCommunicationStepSize is false), which retrying with smaller steps needs",
+                line,
+                key,
+            )
+
     def _var(self, ref: SignalRef, line: int | None, key: str) -> VariableInfo:
         desc = self.descriptions.get(ref.instance)
         if desc is None:
@@ -258,6 +339,8 @@ class Simulation:
         """A scenario value as ``var``'s type (with unit conversion for {value, unit}); min/max checked."""
         sc = self.scenario
         if isinstance(value, dict):
+            if isinstance(value["value"], list):
+                raise sc.error(f"{var.name} is a scalar; a list sets the elements of a vector 'name[i]'", line, key)
             if var.type != "Real":
                 raise sc.error(f"{var.name} is {var.fmi_type}: a unit makes no sense here", line, key)
             target_unit = var.unit or "1"
@@ -309,12 +392,13 @@ class Simulation:
             for raw_name, raw_value in values.items():
                 line = lines.get(raw_name)
                 key = f"components.{name}.{section}.{raw_name}"
-                if isinstance(raw_value, list) and raw_name not in desc.variables:
+                items = raw_value.get("value") if isinstance(raw_value, dict) else raw_value
+                if isinstance(items, list) and raw_name not in desc.variables:
                     expanded = expand_values({raw_name: raw_value})
                     if not all(n in desc.variables for n in expanded):
                         raise self.scenario.error(
-                            f"component '{name}' has no vector '{raw_name}' with {len(raw_value)} elements "
-                            f"({raw_name}[1]..{raw_name}[{len(raw_value)}])"
+                            f"component '{name}' has no vector '{raw_name}' with {len(items)} elements "
+                            f"({raw_name}[1]..{raw_name}[{len(items)}])"
                             f"{did_you_mean(raw_name, {v.split('[')[0] for v in desc.variables})}",
                             line,
                             key,
@@ -335,11 +419,11 @@ class Simulation:
                     if section == "parameters" and var.causality != "parameter":
                         hint = " — give inputs' initial values under 'start:'" if var.causality == "input" else ""
                         raise self.scenario.error(
-                            f"'{var_name}' is not a parameter but a {var.causality}{hint}", line, key
+                            f"'{var_name}' is not a parameter but {_a(var.causality)}{hint}", line, key
                         )
                     if section == "start" and var.causality not in ("input", "parameter"):
                         raise self.scenario.error(
-                            f"'{var_name}' is a {var.causality}; only inputs and parameters take start values",
+                            f"'{var_name}' is {_a(var.causality)}; only inputs and parameters take start values",
                             line,
                             key,
                         )
@@ -372,7 +456,7 @@ class Simulation:
                     what = (
                         "a fixed parameter (only tunable ones change during a run)"
                         if var.causality == "parameter"
-                        else f"a {var.causality}"
+                        else _a(var.causality)
                     )
                     raise self.scenario.error(f"{ref} is {what}; events set inputs and tunable parameters", line, key)
                 if event.action == "bias" and var.type != "Real":
@@ -533,12 +617,28 @@ class Simulation:
         value = self.parameter_values[inst].get(var.name, var.start)
         return math.nan if value is None else value
 
+    def _make_instance(self, name: str, comp: Any) -> Any:
+        """The instance of component ``name``, with only the guards its options ask for."""
+        desc = self.descriptions[name]
+        inst: Any
+        if comp.isolate:
+            from biouuv.cosim.worker import IsolatedInstance
+
+            inst = IsolatedInstance(desc, name, timeout=comp.timeout)
+        else:
+            inst = FmuInstance(desc, name)
+            if comp.timeout:
+                assert self._watchdog is not None
+                inst = WatchedInstance(inst, self._watchdog, comp.timeout)
+        if comp.retry_on_discard:
+            inst = DiscardRetry(inst, comp.retry_on_discard, self._record_retry)
+        return inst
+
     def initialise(self) -> int:
         """Instantiate, set values, initialise with output propagation; returns the number of passes."""
         sc = self.scenario
-        for name in sc.components:
-            desc = self.descriptions[name]
-            inst = FmuInstance(desc, name)
+        for name, comp in sc.components.items():
+            inst = self._make_instance(name, comp)
             self.instances[name] = inst
             inst.instantiate()
         self._layout()
@@ -613,14 +713,10 @@ class Simulation:
     def _on_signal(self, signum: int, frame: Any) -> None:
         self.interrupted = signum
 
-    def run(self) -> RunResult:
-        """Run the prepared scenario to the end (or the first failure) and write every output file."""
-        if self.plan is None:
-            self.prepare()
-        assert self.plan is not None
+    def _new_summary(self) -> dict[str, Any]:
         sc = self.scenario
-        self.out_dir.mkdir(parents=True, exist_ok=True)
-        summary: dict[str, Any] = {
+        assert self.plan is not None
+        return {
             "scenario": sc.name,
             "scenario_file": str(sc.path),
             "status": "error",
@@ -636,6 +732,7 @@ class Simulation:
             "checks": [],
             "events": self.events_applied,
             "warnings": self.warnings,
+            "discard_retries": self.retries,
             "plan": {"order": self.plan.order, "loops": self.plan.loops, "delayed": self.plan.delayed},
             "sha256": {
                 "scenario": sc.sha256,
@@ -643,127 +740,167 @@ class Simulation:
             },
             "versions": package_versions(),
         }
+
+    def run(self) -> RunResult:
+        """Run the prepared scenario to the end (or the first failure) and write every output file."""
+        if self.plan is None:
+            self.prepare()
+        assert self.plan is not None
+        sc = self.scenario
+        try:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ScenarioError(f"cannot create the results folder {self.out_dir} ({exc.strerror})", "--out") from None
+        summary = self._summary = self._new_summary()
         recorder: CsvRecorder | None = None
         accumulators: list[tuple[CheckAccumulator, int, int | None, float, int | None]] = []
         exit_code = EXIT_SIM_FAILED
         status = "error"
         previous_handlers = {}
         in_main_thread = threading.current_thread() is threading.main_thread()
+        self._phase = "initialisation"
         if in_main_thread:
             for signum in EXIT_SIGNAL:
                 previous_handlers[signum] = signal.signal(signum, self._on_signal)
-        t0 = time.perf_counter()
+        self._t0 = t0 = time.perf_counter()
+        self._watchdog = self._make_watchdog(in_main_thread)
         steps_done = 0
         t = sc.start
         try:
             try:
-                self.initialise()
-            except FmuCallError as exc:
-                summary["failure"] = _failure(exc, "initialisation")
-                raise _InitError(f"initialisation failed: {exc}" + _log_tail(exc.log)) from exc
-            except LoopNotConvergedError as exc:
-                raise _InitError(str(exc)) from exc
-            summary["timing"]["init_s"] = time.perf_counter() - t0
-            recorder = CsvRecorder(self.out_dir / "results.csv", self.record_names)
-            accumulators = self._make_accumulators(recorder)
-            record_slots = [self.slots[n] for n in self.record_names]
-            record_every = round((sc.record_interval or self.base_step) / self.base_step)
-            values = self.values
-            pending = list(range(len(sc.events)))
-            self._apply_events_due(sc.start, pending)
-            self._read_slow_records()
-            recorder.append(sc.start, [values[i] for i in record_slots])
-            algorithm = ALGORITHMS[self.algorithm_name](list(self.nodes.values()), self.plan.order, self.base_step)
-            in_loops = {v.split(".", 1)[0] for loop in self.plan.loops for v in loop}
-            loop_nodes = [self.nodes[n] for n in self.plan.order if n in in_loops]
-            n_outputs = self.n_output_slots
-            n_steps = max(1, round((self.stop_time - sc.start) / self.base_step))
-            progress = _progress(n_steps, self.options.progress, sc.name)
-            tick = max(1, n_steps // 200)
-            t_loop = time.perf_counter()
-            order_nodes = [self.nodes[n] for n in self.plan.order]
-            finite_check = _FiniteCheck(values, n_outputs)
-            for n in range(n_steps):
-                t = sc.start + n * self.base_step
-                algorithm.step(n, t, values)
-                if loop_nodes:
-                    propagate(loop_nodes, values, sc.tolerance, sc.max_iterations, self.plan.loops)
-                if not finite_check():
-                    for node in order_nodes:
-                        bad = nonfinite_output(node, values)
-                        if bad is not None:
-                            raise _NonFiniteError(node.name, bad, sc.start + (n + 1) * self.base_step)
-                steps_done = n + 1
-                t = sc.start + steps_done * self.base_step
-                if pending and sc.events[pending[0]].time <= t + 1e-9 * self.base_step:
-                    self._apply_events_due(t, pending)
-                if steps_done % record_every == 0 or steps_done == n_steps:
-                    if self.slow_records:
-                        self._read_slow_records()
-                    recorder.append(t, [values[i] for i in record_slots])
-                if progress is not None and steps_done % tick == 0:
-                    progress.update(tick)
+                try:
+                    self.initialise()
+                except FmuCallError as exc:
+                    summary["failure"] = _failure(exc, "initialisation")
+                    raise _InitError(f"initialisation failed: {exc}" + _log_tail(exc.log)) from exc
+                except FmuError as exc:
+                    raise _InitError(f"initialisation failed: {exc}") from exc
+                except LoopNotConvergedError as exc:
+                    raise _InitError(str(exc)) from exc
+                summary["timing"]["init_s"] = time.perf_counter() - t0
+                recorder = self._recorder = CsvRecorder(self.out_dir / "results.csv", self.record_names)
+                accumulators = self._accumulators = self._make_accumulators(recorder)
+                record_slots = [self.slots[n] for n in self.record_names]
+                record_every = round((sc.record_interval or self.base_step) / self.base_step)
+                values = self.values
+                pending = list(range(len(sc.events)))
+                self._apply_events_due(sc.start, pending)
+                self._read_slow_records()
+                recorder.append(sc.start, [values[i] for i in record_slots])
+                algorithm = ALGORITHMS[self.algorithm_name](list(self.nodes.values()), self.plan.order, self.base_step)
+                in_loops = {v.split(".", 1)[0] for loop in self.plan.loops for v in loop}
+                loop_nodes = [self.nodes[n] for n in self.plan.order if n in in_loops]
+                n_outputs = self.n_output_slots
+                n_steps = self.n_steps
+                progress = _progress(n_steps, self.options.progress, sc.name)
+                tick = max(1, n_steps // 200)
+                status_interval = self.options.status_interval
+                next_status = -math.inf if status_interval is not None else math.inf
+                order_nodes = [self.nodes[n] for n in self.plan.order]
+                finite_check = _FiniteCheck(values, n_outputs)
+                self._phase = "stepping"
+                t_loop = time.perf_counter()
+                self._write_running(0, sc.start, recorder)
+                for n in range(n_steps if self.interrupted is None else 0):
+                    t = sc.start + n * self.base_step
+                    algorithm.step(n, t, values)
+                    if loop_nodes:
+                        propagate(loop_nodes, values, sc.tolerance, sc.max_iterations, self.plan.loops)
+                    if not finite_check():
+                        for node in order_nodes:
+                            bad = nonfinite_output(node, values)
+                            if bad is not None:
+                                raise _NonFiniteError(node.name, bad, sc.start + (n + 1) * self.base_step)
+                    steps_done = n + 1
+                    t = sc.start + steps_done * self.base_step
+                    if pending and sc.events[pending[0]].time <= t + 1e-9 * self.base_step:
+                        self._apply_events_due(t, pending)
+                    if steps_done % record_every == 0 or steps_done == n_steps:
+                        if self.slow_records:
+                            self._read_slow_records()
+                        recorder.append(t, [values[i] for i in record_slots])
+                    if steps_done % tick == 0:
+                        if progress is not None:
+                            progress.update(tick)
+                        if (now := time.monotonic()) >= next_status:
+                            next_status = now + status_interval  # type: ignore[operator]
+                            self._write_running(steps_done, t, recorder)
+                    if self.interrupted is not None:
+                        break
+                summary["timing"]["step_s"] = time.perf_counter() - t_loop
+                if progress is not None:
+                    progress.close()
                 if self.interrupted is not None:
-                    break
-            summary["timing"]["step_s"] = time.perf_counter() - t_loop
-            if progress is not None:
-                progress.close()
-            if self.interrupted is not None:
-                status = "interrupted"
-                exit_code = EXIT_SIGNAL[self.interrupted]
-                summary["error"] = f"interrupted by {signal.Signals(self.interrupted).name} at t = {t:.9g} s"
-            else:
-                status = "ok"
-                exit_code = EXIT_OK
-        except _InitError as exc:
-            summary["error"] = str(exc)
-            status, exit_code = "error", EXIT_BAD_INPUT
-        except FmuCallError as exc:
-            summary["error"] = f"simulation failed: {exc}" + _log_tail(exc.log)
-            summary["failure"] = _failure(exc, "stepping")
-        except _NonFiniteError as exc:
-            summary["error"] = (
-                f"simulation failed: component '{exc.component}' produced {exc.detail} at t = {exc.time:.9g} s"
-            )
-            summary["failure"] = {
-                "component": exc.component,
-                "time": exc.time,
-                "status": "nonfinite",
-                "function": "getReal",
-                "message": exc.detail,
-                "log": self.instances[exc.component].log[-20:],
-            }
-        except LoopNotConvergedError as exc:
-            summary["error"] = f"simulation failed at t = {t:.9g} s: {exc}"
-            summary["failure"] = {
-                "component": None,
-                "time": t,
-                "status": "loop",
-                "message": str(exc),
-                "log": [],
-            }
+                    status = "interrupted"
+                    exit_code = EXIT_SIGNAL[self.interrupted]
+                    summary["error"] = f"interrupted by {signal.Signals(self.interrupted).name} at t = {t:.9g} s"
+                else:
+                    status = "ok"
+                    exit_code = EXIT_OK
+            except _InitError as exc:
+                summary["error"] = str(exc)
+                status, exit_code = "error", EXIT_BAD_INPUT
+                if self.interrupted is not None and summary["failure"] is None:
+                    status, exit_code = "interrupted", EXIT_SIGNAL[self.interrupted]
+            except FmuCallError as exc:
+                summary["error"] = f"simulation failed: {exc}{self._hint(exc)}" + _log_tail(exc.log)
+                summary["failure"] = _failure(exc, "stepping")
+            except FmuError as exc:
+                summary["error"] = f"simulation failed at t = {t:.9g} s: {exc}"
+                summary["failure"] = {"component": None, "time": t, "status": "error", "message": str(exc), "log": []}
+            except _NonFiniteError as exc:
+                summary["error"] = (
+                    f"simulation failed: component '{exc.component}' produced {exc.detail} at t = {exc.time:.9g} s"
+                )
+                summary["failure"] = {
+                    "component": exc.component,
+                    "time": exc.time,
+                    "status": "nonfinite",
+                    "function": "getReal",
+                    "phase": "stepping",
+                    "message": exc.detail,
+                    "log": self.instances[exc.component].log[-20:],
+                }
+            except LoopNotConvergedError as exc:
+                summary["error"] = f"simulation failed at t = {t:.9g} s: {exc}"
+                summary["failure"] = {
+                    "component": None,
+                    "time": t,
+                    "status": "loop",
+                    "phase": "stepping",
+                    "message": str(exc),
+                    "log": [],
+                }
+            finally:
+                self._phase = "finishing"
+                if summary["timing"]["step_s"] == 0.0 and steps_done:
+                    summary["timing"]["step_s"] = time.perf_counter() - t0 - summary["timing"]["init_s"]
+                if recorder is not None:
+                    recorder.close()
+                    summary["rows"] = recorder.rows_written
+            summary["steps"] = steps_done
+            summary["time_reached"] = sc.start + steps_done * self.base_step
+            checks = [acc.result() for acc, *_ in accumulators]
+            summary["checks"] = [c.as_dict() for c in checks]
+            if status == "ok" and any(c.required and not c.passed for c in checks):
+                status, exit_code = "check_failed", EXIT_CHECK_FAILED
+            summary["status"] = status
+            if summary["failure"] is not None and summary["failure"].get("time") is None:
+                summary["failure"]["time"] = summary["time_reached"]
+            self._summarise_retries()
+            write_json_atomic(self.out_dir / "summary.json", summary)
+            self._exit_code = exit_code
+            self._phase = "written"
         finally:
-            if summary["timing"]["step_s"] == 0.0 and steps_done:
-                summary["timing"]["step_s"] = time.perf_counter() - t0 - summary["timing"]["init_s"]
-            if recorder is not None:
-                recorder.close()
-                summary["rows"] = recorder.rows_written
             for inst in self.instances.values():
                 inst.terminate_and_free()
             for desc in {id(d): d for d in self.descriptions.values()}.values():
                 desc.close()
+            if self._watchdog is not None:
+                self._watchdog.stop()
+            self._phase = "done"
             for signum, handler in previous_handlers.items():
                 signal.signal(signum, handler)
-        summary["steps"] = steps_done
-        summary["time_reached"] = sc.start + steps_done * self.base_step
-        checks = [acc.result() for acc, *_ in accumulators]
-        summary["checks"] = [c.as_dict() for c in checks]
-        if status == "ok" and any(c.required and not c.passed for c in checks):
-            status, exit_code = "check_failed", EXIT_CHECK_FAILED
-        summary["status"] = status
-        if summary["failure"] is not None and summary["failure"].get("time") is None:
-            summary["failure"]["time"] = summary["time_reached"]
-        write_json_atomic(self.out_dir / "summary.json", summary)
         if self.options.plot and recorder is not None and recorder.rows_written > 1:
             try:
                 from biouuv.plots import plot_results
@@ -776,6 +913,177 @@ class Simulation:
                 self.warnings.append(f"plotting failed: {exc}")
                 write_json_atomic(self.out_dir / "summary.json", summary)
         return RunResult(status, exit_code, self.out_dir, summary, checks)
+
+    # ---- failure handling: hints, retries, the running summary, the watchdog's way out ------------------
+    def _hint(self, exc: FmuCallError) -> str:
+        """What the user can do about a failed call (appended to the error message)."""
+        comp = self.scenario.components.get(exc.instance)
+        desc = self.descriptions.get(exc.instance)
+        if comp is None or desc is None:
+            return ""
+        if exc.status == "discard" and "retry" not in exc.extra:
+            if desc.can_get_set_state and desc.can_handle_variable_step:
+                return (
+                    f" (the step was not completed; 'retry_on_discard: N' under components.{exc.instance} retries "
+                    "it with up to N halvings of the step)"
+                )
+            return " (the step was not completed; this FMU cannot save its state, so the step cannot be retried)"
+        if exc.status == "crashed":
+            return "; the master is unharmed (the component runs isolated) and the results so far are kept"
+        return ""
+
+    def _record_retry(self, record: RetryRecord) -> None:
+        entry = self.retries.setdefault(record.component, {"count": 0, "max_halvings": 0, "first": []})
+        entry["count"] += 1
+        entry["max_halvings"] = max(entry["max_halvings"], record.halvings)
+        if len(entry["first"]) < 20:
+            entry["first"].append(record.as_dict())
+
+    def _summarise_retries(self) -> None:
+        for name, entry in self.retries.items():
+            if name in self._retries_reported:
+                continue
+            self._retries_reported.add(name)
+            first = entry["first"][0]
+            self.warnings.append(
+                f"{name}: {entry['count']} discarded step(s) recovered by retrying with smaller steps (first at "
+                f"t = {first['time']:.9g} s; at most {entry['max_halvings']} halving(s))"
+            )
+
+    def _write_running(self, steps_done: int, t: float, recorder: CsvRecorder) -> None:
+        """Flush the results recorded so far, then write ``summary.json`` with status ``running`` and the
+        progress (atomically, like every write): even if the process dies now, both agree."""
+        if self.options.status_interval is None:
+            return
+        recorder.flush()
+        running = {**self._summary, "status": "running", "steps": steps_done, "time_reached": t}
+        running["rows"] = recorder.rows_written
+        write_json_atomic(self.out_dir / "summary.json", running)
+
+    def _make_watchdog(self, in_main_thread: bool) -> Watchdog | None:
+        timed = any(c.timeout and not c.isolate for c in self.scenario.components.values())
+        if not (timed or (in_main_thread and self.options.escalate_signals)):
+            return None
+        watchdog = Watchdog(
+            self._on_call_timeout,
+            self._on_unanswered_signal,
+            answered=lambda: self._phase in ("finishing", "done"),
+            catch_signals=in_main_thread and self.options.escalate_signals,
+        )
+        watchdog.start()
+        return watchdog
+
+    def _on_call_timeout(self, call: CallInfo) -> None:
+        """Watchdog thread: an in-process FMI call overran its ``timeout``."""
+        inst = call.instance
+        at = f" at t = {call.time:.9g} s" if call.time is not None else ""
+        message = (
+            f"component '{inst.name}': {call.function} did not return within {call.timeout:g} s{at} (timeout). "
+            "A call into an FMU cannot be abandoned inside the master process, so the master saved the results "
+            "and the summary and exited; 'isolate: true' runs the component in a process of its own"
+        )
+        phase = self._phase
+        if phase in ("initialisation", "stepping"):
+            failure = {
+                "component": inst.name,
+                "time": call.time,
+                "status": "timeout",
+                "function": call.function,
+                "phase": phase,
+                "message": message,
+                "log": list(inst.log[-20:]),
+                "timeout": call.timeout,
+                "isolated": False,
+            }
+            prefix = "initialisation failed" if phase == "initialisation" else "simulation failed"
+            code = EXIT_BAD_INPUT if phase == "initialisation" else EXIT_SIM_FAILED
+            self._emergency("error", code, f"{prefix}: {message}" + _log_tail(failure["log"]), failure)
+        else:
+            self._late_hang(message)
+
+    def _on_unanswered_signal(self, signum: int) -> None:
+        """Watchdog thread: SIGINT/SIGTERM not answered by the main thread (stuck inside an FMU)."""
+        name = signal.Signals(signum).name
+        phase = self._phase
+        if phase in ("initialisation", "stepping"):
+            if self._recorder is not None:
+                with contextlib.suppress(Exception):
+                    self._recorder.flush()
+            reached = self._time_on_disk()
+            self._emergency(
+                "interrupted",
+                EXIT_SIGNAL[signum],
+                f"interrupted by {name} at t = {reached:.9g} s: the master was inside an FMU call that did not "
+                f"return within {SIGNAL_GRACE_S:g} s, so it saved the results and the summary and exited",
+                None,
+            )
+        elif phase == "written":
+            self._late_hang(f"interrupted by {name} while freeing the FMUs")
+
+    def _time_on_disk(self) -> float:
+        recorder = self._recorder
+        if recorder is not None and recorder.last_written is not None:
+            return recorder.last_written
+        return self.scenario.start
+
+    def _late_hang(self, message: str) -> None:
+        """The summary is written but freeing an FMU hangs: note it and end with the run's exit code."""
+        with self._emergency_lock:
+            if self._phase == "written":
+                self.warnings.append(message)
+                with contextlib.suppress(Exception):
+                    write_json_atomic(self.out_dir / "summary.json", self._summary)
+                with contextlib.suppress(Exception):
+                    print(f"warning: {message}", file=sys.stderr)
+                self._kill_workers()
+                hard_exit(self._exit_code)
+
+    def _emergency(self, status: str, exit_code: int, error: str, failure: dict | None) -> None:
+        """Watchdog thread, main thread stuck inside an FMU: flush the results, write the summary, exit."""
+        with self._emergency_lock:
+            if self._phase not in ("initialisation", "stepping"):
+                return  # the main thread is finishing the run itself
+            self._phase = "emergency"
+            sc = self.scenario
+            summary = self._summary
+            recorder = self._recorder
+            if recorder is not None:
+                with contextlib.suppress(Exception):
+                    recorder.flush()
+                summary["rows"] = recorder.rows_written
+            reached = self._time_on_disk()
+            summary["status"] = status
+            summary["error"] = error
+            summary["failure"] = failure
+            summary["time_reached"] = reached
+            summary["steps"] = round((reached - sc.start) / self.base_step)
+            summary["timing"]["step_s"] = max(0.0, time.perf_counter() - self._t0 - summary["timing"]["init_s"])
+            with contextlib.suppress(Exception):
+                summary["checks"] = [acc.result().as_dict() for acc, *_ in self._accumulators]
+            self._summarise_retries()
+            try:
+                write_json_atomic(self.out_dir / "summary.json", summary)
+            except Exception as exc:  # pragma: no cover - disk full or similar
+                print(f"error: cannot write {self.out_dir / 'summary.json'}: {exc}", file=sys.stderr)
+            for text, stream in (
+                (f"{sc.name}: {status} — {summary['steps']} steps to t = {reached:g} s", sys.stdout),
+                (f"error: {error}", sys.stderr),
+                (f"results: {self.out_dir / 'results.csv'}  summary: {self.out_dir / 'summary.json'}", sys.stdout),
+            ):
+                with contextlib.suppress(Exception):  # a closed pipe must not stop the exit
+                    print(text, file=stream)
+            self._kill_workers()
+            for desc in {id(d): d for d in self.descriptions.values()}.values():
+                with contextlib.suppress(Exception):
+                    desc.close()
+            hard_exit(exit_code)
+
+    def _kill_workers(self) -> None:
+        for inst in self.instances.values():
+            kill = getattr(inst, "kill", None)
+            if kill is not None:
+                with contextlib.suppress(Exception):
+                    kill()
 
     def _read_slow_records(self) -> None:
         for slot, node, var in self.slow_records:
@@ -830,6 +1138,10 @@ class _NonFiniteError(Exception):
         self.time = t
 
 
+def _a(word: str) -> str:
+    return ("an " if word[:1] in "aeiou" else "a ") + word
+
+
 def _failure(exc: FmuCallError, phase: str) -> dict:
     return {
         "component": exc.instance,
@@ -839,6 +1151,7 @@ def _failure(exc: FmuCallError, phase: str) -> dict:
         "phase": phase,
         "message": str(exc),
         "log": exc.log,
+        **exc.extra,
     }
 
 
@@ -872,7 +1185,7 @@ def package_versions() -> dict[str, str]:
 
 def write_json_atomic(path: Path, data: Any) -> None:
     """Write JSON to a temporary file beside ``path``, then rename: readers never see half a file."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")  # the watchdog writes too
     with open(tmp, "w", encoding="utf-8") as fh:
         json.dump(data, fh, indent=2, sort_keys=False, default=_json_default)
         fh.write("\n")

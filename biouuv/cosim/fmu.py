@@ -42,16 +42,30 @@ class FmuError(Exception):
 
 
 class FmuCallError(Exception):
-    """An FMI call that returned Discard, Error or Fatal (or raised)."""
+    """An FMI call that failed: returned Discard, Error or Fatal, raised, did not return in time
+    (``status`` "timeout") or took its worker process down (``status`` "crashed").
 
-    def __init__(self, instance: str, function: str, status: str, time: float | None, log: Sequence[str]):
+    ``extra`` holds details for the run summary (e.g. ``signal`` of a crashed worker, ``retries``).
+    """
+
+    def __init__(
+        self,
+        instance: str,
+        function: str,
+        status: str,
+        time: float | None,
+        log: Sequence[str],
+        message: str | None = None,
+        extra: dict | None = None,
+    ):
         at = f" at t = {time:.9g} s" if time is not None else ""
-        super().__init__(f"component '{instance}': {function} returned {status}{at}")
+        super().__init__(message or f"component '{instance}': {function} returned {status}{at}")
         self.instance = instance
         self.function = function
         self.status = status
         self.time = time
         self.log = list(log)
+        self.extra = dict(extra or {})
 
 
 @dataclass(frozen=True)
@@ -130,25 +144,40 @@ class FmuDescription:
         path = Path(path)
         if not path.is_file():
             raise FmuError(f"FMU file not found: {path}")
-        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+        try:
+            with open(path, "rb") as fh:
+                digest = hashlib.file_digest(fh, "sha256").hexdigest()  # in chunks: the file may be huge
+        except OSError as exc:
+            raise FmuError(f"{path}: cannot read the file ({exc.strerror})") from exc
         tmp = tempfile.TemporaryDirectory(prefix=f"biouuv_{path.stem}_")
         unzip_dir = Path(tmp.name)
         try:
             safe_extract(path, unzip_dir)
             check_model_description_xml(unzip_dir / "modelDescription.xml", path)
-            model = read_model_description(str(unzip_dir / "modelDescription.xml"), validate=False)
+            return cls.from_directory(path, unzip_dir, digest, tmp)
         except ArchiveError as exc:
             tmp.cleanup()
             raise FmuError(str(exc)) from exc
+        except FmuError:
+            tmp.cleanup()
+            raise
         except Exception as exc:
             tmp.cleanup()
             raise FmuError(f"{path}: not a readable FMU ({type(exc).__name__}: {exc})") from exc
+
+    @classmethod
+    def from_directory(cls, path: Path, unzip_dir: Path, sha256: str = "", tmp: Any = None) -> FmuDescription:
+        """The description of an FMU already extracted (and checked) into ``unzip_dir`` (the isolated
+        worker process uses the master's extraction); ``tmp`` owns the folder, if anyone does."""
+        path = Path(path)
+        model = read_model_description(str(Path(unzip_dir) / "modelDescription.xml"), validate=False)
         if model.coSimulation is None:
-            tmp.cleanup()
             raise FmuError(f"{path}: not a co-simulation FMU (only model exchange is declared)")
-        fmi_major = int(str(model.fmiVersion).split(".")[0])
+        try:
+            fmi_major = int(str(model.fmiVersion).split(".")[0])
+        except ValueError:
+            fmi_major = 0
         if fmi_major not in (2, 3):
-            tmp.cleanup()
             raise FmuError(f"{path}: FMI {model.fmiVersion} is not supported (FMI 2.0 and 3.0 are)")
         unit_table = {u.name: u for u in (model.unitDefinitions or [])}
         variables: dict[str, VariableInfo] = {}
@@ -171,6 +200,8 @@ class FmuDescription:
                 description=var.description or "",
             )
         for unknown in model.outputs:
+            if unknown.variable is None or unknown.variable.name not in variables:
+                raise FmuError(f"{path}: ModelStructure/Outputs names a variable that does not exist")
             info = variables[unknown.variable.name]
             deps = None if unknown.dependencies is None else tuple(d.name for d in unknown.dependencies)
             variables[info.name] = VariableInfo(**{**info.__dict__, "dependencies": deps})
@@ -182,8 +213,8 @@ class FmuDescription:
             fmi_major=fmi_major,
             model_identifier=cs.modelIdentifier,
             variables=variables,
-            sha256=digest,
-            unzip_dir=unzip_dir,
+            sha256=sha256,
+            unzip_dir=Path(unzip_dir),
             can_get_set_state=bool(cs.canGetAndSetFMUstate),
             can_serialize_state=bool(cs.canSerializeFMUstate),
             can_handle_variable_step=bool(getattr(cs, "canHandleVariableCommunicationStepSize", True)),
@@ -262,6 +293,7 @@ class FmuInstance:
         self.description = description
         self.name = instance_name
         self.log: list[str] = []
+        self.log_total = 0  # lines ever logged (``log`` keeps the last 200)
         self.time: float | None = None
         self.dead = False  # after Error or Fatal only freeing the instance is allowed
         self.fatal = False  # after Fatal not even that (pythonfmu has already freed it)
@@ -294,7 +326,14 @@ class FmuInstance:
         cat = category.decode("utf-8", "replace") if isinstance(category, bytes) else (category or "")
         label = STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else str(status)
         self.log.append(f"[{label}{'/' + cat if cat else ''}] {text.rstrip()}")
+        self.log_total += 1
         del self.log[:-200]  # keep the last 200 lines
+
+    def note(self, line: str) -> None:
+        """Add a line of the master's own to this instance's log."""
+        self.log.append(line)
+        self.log_total += 1
+        del self.log[:-200]
 
     def call_error(self, function: str, status: int) -> FmuCallError:
         label = STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else f"status {status}"
@@ -437,12 +476,12 @@ class FmuInstance:
             if not self.dead:
                 fmu.terminate()
         except Exception as exc:
-            self.log.append(f"[terminate] {exc}")
+            self.note(f"[terminate] {exc}")
         try:
             if self.fatal:
                 fmu.freeLibrary()  # after Fatal the instance may already be gone: do not free it twice
             else:
                 fmu.freeInstance()
         except Exception as exc:
-            self.log.append(f"[free] {exc}")
+            self.note(f"[free] {exc}")
         fmu.component = None

@@ -4,12 +4,18 @@ Rows are buffered in a preallocated numpy block; a full block is formatted, writ
 file on disk always holds every row up to the last completed block, and memory does not grow with the
 run's length. Numbers are written with Python's shortest round-trip ``repr``, so the same run gives a
 byte-identical file. Block listeners (the checks) receive each block as arrays before it is written.
+
+Rows are appended only for completed communication points, so after a failure the file holds every
+recorded row up to the last good one. A flush holds a lock: the watchdog thread may flush what is
+buffered while the main thread is stuck inside an FMU (:meth:`CsvRecorder.flush` is safe to call from
+there; :meth:`append` is only ever called by the stepping loop).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -29,7 +35,9 @@ class CsvRecorder:
         self.rows = 0
         self.rows_written = 0
         self.last_time: float | None = None
+        self.last_written: float | None = None  # time of the last row on disk
         self.listeners: list[BlockListener] = []
+        self._lock = threading.Lock()
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "w", encoding="utf-8", newline="")  # noqa: SIM115 - closed in close()
         header = io.StringIO()
@@ -48,21 +56,23 @@ class CsvRecorder:
             self.flush()
 
     def flush(self) -> None:
-        """Hand the buffered rows to the listeners, then write and flush them."""
-        n = self.rows
-        if n == 0:
-            return
-        times, block = self.times[:n], self.block[:n]
-        for listener in self.listeners:
-            listener(times, block)
-        text = "".join(
-            repr(float(t)) + "," + ",".join(map(repr, r)) + "\n" if len(r) else repr(float(t)) + "\n"
-            for t, r in zip(times.tolist(), block.tolist(), strict=True)
-        )
-        self._file.write(text)
-        self._file.flush()
-        self.rows_written += n
-        self.rows = 0
+        """Hand the buffered rows to the listeners, then write and flush them (to the OS)."""
+        with self._lock:
+            n = self.rows
+            if n == 0 or self._file.closed:
+                return
+            times, block = self.times[:n], self.block[:n]
+            for listener in self.listeners:
+                listener(times, block)
+            text = "".join(
+                repr(float(t)) + "," + ",".join(map(repr, r)) + "\n" if len(r) else repr(float(t)) + "\n"
+                for t, r in zip(times.tolist(), block.tolist(), strict=True)
+            )
+            self._file.write(text)
+            self._file.flush()
+            self.rows_written += n
+            self.last_written = float(times[-1])
+            self.rows = 0
 
     def close(self) -> None:
         """Flush what is buffered and close the file (safe to call twice)."""

@@ -85,9 +85,12 @@ def test_bundled_modules_have_names_unique_to_each_fmu(fmu_dir):
 
 def test_fmus_run_without_the_repository(fmu_dir, tmp_path):
     """In a subprocess where importing `biouuv` is impossible, the FMUs still simulate: everything they
-    need is bundled under their own module names."""
-    script = textwrap.dedent(
-        f"""
+    need is bundled under their own module names. One FMU per process: fmpy.simulate_fmu on two different
+    pythonfmu FMUs in one `python -c` process sometimes corrupts the heap at exit inside pythonfmu 0.7.0's
+    native library (seen in about a third of runs; our master, which keeps its instances, does not) —
+    see README, "Using our FMUs in other tools"."""
+    blocker = textwrap.dedent(
+        """
         import sys, importlib.abc
         class Block(importlib.abc.MetaPathFinder):
             def find_spec(self, name, path=None, target=None):
@@ -95,14 +98,19 @@ def test_fmus_run_without_the_repository(fmu_dir, tmp_path):
                     raise ImportError("biouuv must not be imported by an FMU")
         sys.meta_path.insert(0, Block())
         from fmpy import simulate_fmu
-        r = simulate_fmu({str(fmu_dir / "MassSpringDamper.fmu")!r}, stop_time=1.0, output_interval=0.1,
-                         start_values={{"x0": 1.0}})
-        r2 = simulate_fmu({str(fmu_dir / "PidController.fmu")!r}, stop_time=1.0, output_interval=0.1,
-                          start_values={{"kp": 2.0, "setpoint": 1.0}})
-        print(r["x"][-1], r2["u"][-1])
         """
     )
-    out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, check=False)
-    assert out.returncode == 0, out.stderr
-    x_end, u_end = map(float, out.stdout.split())
-    assert -1.0 < x_end < 1.0 and u_end == 2.0
+    runs = {
+        "MassSpringDamper": ('{"x0": 1.0}', "x"),
+        "PidController": ('{"kp": 2.0, "setpoint": 1.0}', "u"),
+    }
+    finals = {}
+    for name, (start, signal) in runs.items():
+        script = blocker + (
+            f"r = simulate_fmu({str(fmu_dir / (name + '.fmu'))!r}, stop_time=1.0, output_interval=0.1, "
+            f"start_values={start})\nprint(r[{signal!r}][-1])\n"
+        )
+        out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, check=False)
+        assert out.returncode == 0, out.stderr
+        finals[name] = float(out.stdout.split()[-1])
+    assert -1.0 < finals["MassSpringDamper"] < 1.0 and finals["PidController"] == 2.0
