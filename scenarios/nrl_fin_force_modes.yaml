@@ -30,19 +30,20 @@ record: [hist.depth, hist.theta, hist.u, hist_fins.delta_left_latched, hist_fins
 checks:
   # the thrust oscillation (p2p 0.46 N at delta = 0.6) on the surge inertia m + A11 = 2.12 kg gives a speed
   # ripple of 0.23 N / (2.12 kg * 4 pi rad/s) = 0.0086 m/s; starting the oscillation from rest adds an
-  # offset of the same size that the drag takes out in a few seconds (measured 0.0081 / 0.0086 after 10 s,
-  # 0.0148 / 0.0169 from the start)
+  # offset of the same size that the drag takes out in a few seconds (measured 0.0082 / 0.0086 after 10 s,
+  # 0.0147 / 0.0169 from the start)
   - {name: speed_history_vs_mean, signal: hist.u, reference: mean.u, after: 10.0, max_abs_error: 0.01}
   - {name: speed_sinusoid_vs_mean, signal: sine.u, reference: mean.u, after: 10.0, max_abs_error: 0.01}
   - {name: speed_startup_history, signal: hist.u, reference: mean.u, max_abs_error: 0.02}
   - {name: speed_startup_sinusoid, signal: sine.u, reference: mean.u, max_abs_error: 0.02}
-  # "nearly the same response": depth within 1 cm and pitch within 0.5 deg over the run (measured 4.6 mm,
-  # 3.1 mrad, both from the start-up of the heave/pitch ripple)
+  # "nearly the same response": depth within 1 cm and pitch within 0.5 deg over the run (measured 6.0 mm,
+  # 4.9 mrad, both from the start-up of the heave/pitch ripple)
   - {name: depth_history_vs_mean, signal: hist.depth, reference: mean.depth, max_abs_error: 0.01}
   - {name: depth_sinusoid_vs_mean, signal: sine.depth, reference: mean.depth, max_abs_error: 0.01}
   - {name: pitch_history_vs_mean, signal: hist.theta, reference: mean.theta, max_abs_error: 0.0087}
   - {name: pitch_sinusoid_vs_mean, signal: sine.theta, reference: mean.theta, max_abs_error: 0.0087}
-  # the mean speed is the same to second order in the ripple ((0.0086 / 0.25)^2 = 0.1 %; measured 0.03 %)
+  # the mean speed is the same to second order in the ripple ((0.0086 / 0.20)^2 = 0.2 % at the 0.204 m/s
+  # it reaches; measured 0.013 %)
   - {name: mean_speed_history, signal: hist.u, denominator: mean.u, after: 20.0, ratio_between: [0.995, 1.005]}
   - {name: mean_speed_sinusoid, signal: sine.u, denominator: mean.u, after: 20.0, ratio_between: [0.995, 1.005]}
 plots:

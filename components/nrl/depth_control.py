@@ -9,8 +9,9 @@ Control law at each sample k (Ts = 1 s, i.e. two whole 0.5 s strokes; paper sect
 More δ gives more lift (up), so a positive depth error (too shallow) lowers δ. The derivative acts on
 the measurement (no kick on a set-point step; same loop transfer function). δ0 is the hover bias
 F̄_L(δ0) = W - B (linearise.hover_bias); the integral takes up the rest of the trim. Anti-windup by
-conditional integration. K_q = 0.2 (paper) with the sign that damps: nose-up rate lowers δ (with the fins at
-the CB, the default, the lift has no pitch arm and K_q barely acts: tests/nrl/test_nrl_linearise.py).
+conditional integration. K_q = 0.2 (paper) with the sign that damps: nose-up rate lowers δ, and the fin lift
+3 cm ahead of the CB (the default) turns less lift into a nose-down moment (with the fins at the CB the lift
+has no pitch arm and K_q barely acts: tests/nrl/test_nrl_linearise.py).
 
 Gains (DEFAULT_GAINS) were chosen on the linearised model with tools/nrl_stability.py (see
 linearise.implemented_depth_plant and the report there); they are not tuned on the nonlinear runs.
@@ -30,14 +31,17 @@ KQ_DEFAULT = 0.2  # rad⁻¹·s: pitch-rate feedback gain through the rib deflec
 TS_DEFAULT = 1.0  # s: controller sample time, two whole 0.5 s strokes (paper section 6.5)
 
 # Kp [1/m], Ki [1/(m·s)], Kd [s/m]: linearise.design_depth_pid on the linear implemented loop
-# (python tools/nrl_stability.py --design) for the fins at the CB (NRLParameters.fin_x = 0): small-signal
-# (2 cm) step overshoot 4.7 %, settling (±5 %) 11 s; GM 10.04 dB at 0.967 rad/s, PM 73.5 deg at
-# 0.227 rad/s. Verified, not tuned, on the nonlinear dive-plane model (tools/nrl_stability.py --depth-step):
-# 1 m step overshoot 1.4 %, settling (5 cm) 45 s; the linearised model needs 78 s: δ sits at its 0 limit
-# until 79 s (45 s on the nonlinear model) because the linear model underestimates the descent rate at
-# δ = 0 by half (README, "NRL pectoral-fin UUV"). The previous gains (2.0, 0.005, 2.0) were designed for
-# fin_x = +0.03 m.
-DEFAULT_GAINS = (9.5, 0.1, 3.0)
+# (python tools/nrl_stability.py --design) for the default vehicle (NRLParameters: fin roots x = +0.03 m,
+# z_G = +10 mm; trim δ 0.342, θ 2.87°): best of the 848 candidates that overshoot ≤ 20 % and settle; its
+# small-signal (2 cm) step overshoot 3.4 %, settling (±5 %) 9 s; GM 10.59 dB at 1.118 rad/s, PM 64.2 deg
+# at 0.285 rad/s.
+# Verified, not tuned, on the 1 m step (tools/nrl_stability.py --depth-step): nonlinear overshoot 0.51 %,
+# settling (5 cm) 45.9 s; linearised 0.23 %, 52.1 s (δ sits at its 0 limit until 44 s / 50 s; at δ = 0 the
+# linear model descends at 0.0193 m/s against the nonlinear 0.0224 m/s). Earlier designs: (9.5, 0.1, 3.0)
+# by this procedure for fin_x = 0, z_G = 5 mm (the previous default; its linearised 1 m step settles at
+# 78 s); (2.0, 0.005, 2.0) for fin_x = +0.03 m, z_G = 5 mm by its first version (1 m design step,
+# GM >= 6 dB, Kp <= 2).
+DEFAULT_GAINS = (5.0, 0.02, 6.0)
 
 
 @dataclass(frozen=True)

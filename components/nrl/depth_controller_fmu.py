@@ -10,7 +10,8 @@ over the last sample window: the FMU steps at the base communication step, accum
 (inputs held over each step), and updates its output only at the sample instants — so the 2 Hz fin ripple
 averages out instead of aliasing into the 1 s samples. ``ts`` must be a whole number of strokes
 (``fin_frequency``). ``depth_ref`` is an input, so a scenario event can step it. The output δ starts at
-``delta_init`` (bumpless: the integral is preset so that δ = delta_init at zero error and rate).
+``delta_init`` (bumpless: the integral is preset so that δ = delta_init at zero error and rate; default the
+level-flight trim δ of the default vehicle, trim.find_trim — set it for another vehicle or start).
 """
 
 from __future__ import annotations
@@ -24,10 +25,14 @@ from biouuv.components.nrl.depth_control import (
 )
 from biouuv.components.nrl.depth_control import DepthController as DepthControlLaw
 from biouuv.components.nrl.fmu_variables import DEFAULTS
-from biouuv.components.nrl.trim import hover_bias
+from biouuv.components.nrl.trim import find_trim, hover_bias
 from biouuv.slave import BiouuvSlave, ComponentError, Var
 
 _HOVER = hover_bias(DEFAULTS)
+# δ of the default vehicle's level-flight trim (0.342: the fin lift 3 cm ahead of the CB trims it below the
+# hover bias), so a scenario whose VehicleBody starts at trim (start_at_trim) starts without a bump, as
+# simulate.depth_step does; the integral takes up δ0 - delta_init (DepthControlLaw.initialise)
+_TRIM_DELTA = find_trim(DEFAULTS)["delta"]
 
 
 class DepthController(BiouuvSlave):
@@ -53,7 +58,15 @@ class DepthController(BiouuvSlave):
             min=0.0,
             max=1.0,
         ),
-        Var("delta_init", "parameter", _HOVER, "1", "output until the first sample (bumpless start)", min=0.0, max=1.0),
+        Var(
+            "delta_init",
+            "parameter",
+            _TRIM_DELTA,
+            "1",
+            "output until the first sample (bumpless start; default: the level-flight trim δ of the default vehicle)",
+            min=0.0,
+            max=1.0,
+        ),
         Var("depth", "input", 0.0, "m", "measured depth (NED z, down +)"),
         Var("q", "input", 0.0, "rad/s", "measured pitch rate"),
         Var("depth_ref", "input", 0.0, "m", "depth set point"),

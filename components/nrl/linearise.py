@@ -6,7 +6,8 @@
   dive-plane model (paper eq. 5.2-5.4), state [x, z, θ, u, w, q], inputs δ, pair forces or body load.
 - :func:`depth_transfer_function`: paper eq. 6.2 — the pitch-rate loop closed through the lift slope
   (A' = A - 0.2742 K_q B_L C_q, B' = 0.2742 B_L: δ = δ_c - K_q q, the sign that damps when the lift
-  has a pitch arm; with the fins at the CB it changes the damping by < 0.1 %), output depth,
+  has a pitch arm, as with the default fin roots 3 cm ahead of the CB; with the fins at the CB it changes
+  the damping by < 0.1 %), output depth,
   zero-order hold at Ts = 1 s (x is dropped: it feeds nothing back).
 - :func:`implemented_depth_plant`: the loop as :mod:`depth_control` runs it — depth and pitch rate
   averaged over the last sample (two whole strokes), K_q applied at the sample instant, δ held (ZOH).
@@ -166,14 +167,18 @@ def design_depth_pid(
     (±5 % of the step), the linear closed loop is stable and its margins are ≥ (min_gm_db, min_pm_deg).
     Among those the shortest settling time wins, ties broken by the largest phase margin.
 
-    Defaults (chosen for the fins at the CB, parameters.NRLParameters.fin_x = 0):
-    - ``step`` = 2 cm, a small-signal step (|Δδ| ≤ Kp·step ≤ 0.24 < the 0.48 to either limit): a 1 m step
-      saturates δ at 0 for most of its course on the linear model (steady depth rate only 0.024 m/s per
-      unit δ, so ≥ 81 s for 1 m at δ = 0) and every gain ties on settling; the small step shapes the loop
-      instead (the paper's root-locus/Bode design), and the 1 m step is verified on the nonlinear model.
-    - ``min_gm_db`` = 10 dB: the nonlinear vehicle's depth rate at δ = 0 is 1.9× the linear prediction
-      (0.023 against 0.0124 m/s, the speed drops from 0.205 to 0.126 m/s), i.e. 5.5 dB more loop gain.
-    - Kp up to 12 m⁻¹ (the small plant gain needs it for a ≈ 0.2 rad/s crossover), Kd up to 16 s/m.
+    Defaults (chosen for the fins at the CB, fin_x = 0, z_G = 5 mm; unchanged and re-run for the default
+    vehicle, fin_x = +0.03 m, z_G = 10 mm, numbers for it):
+    - ``step`` = 2 cm, a small-signal step (|Δδ| ≤ Kp·step ≤ 0.24 < the 0.34 from the trim δ to the 0
+      limit): a 1 m step saturates δ at 0 for most of its course on the linear model (steady depth rate
+      0.061 m/s per unit δ, 0.021 m/s at δ = 0, so ≥ 46 s for the 0.95 m to the 5 cm band) and 1408 of the
+      1783 feasible gains tie on its settling (50 s); the small step shapes the loop instead (the paper's
+      root-locus/Bode design), and the 1 m step is verified on the nonlinear model.
+    - ``min_gm_db`` = 10 dB: room for the loop gain the linear model misses when δ saturates. With the
+      fins at the CB the nonlinear depth rate at δ = 0 was 1.86× the linear prediction (5.4 dB); for the
+      default vehicle it is 1.16× (0.0224 against 0.0193 m/s in the 1 m step, 1.3 dB).
+    - Kp up to 12 m⁻¹ (the fin_x = 0 plant's small gain needed 9.5 for a ≈ 0.2 rad/s crossover; the
+      default vehicle's design, Kp 5, lies inside the grid), Kd up to 16 s/m.
     """
     from .depth_control import DepthControllerConfig
 

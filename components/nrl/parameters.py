@@ -195,19 +195,36 @@ class NRLParameters:
     # buoyancy vs 9.8 N); REFERENCE B4/B5: mass = ρV + 0.034 kg, "slightly negatively buoyant".
     net_weight: float = 0.034 * G0
     x_G: float = 0.0  # m, estimate (REFERENCE B5)
-    z_G: float = 0.005  # m below the CB, estimate: bottom-heavy (REFERENCE B5)
-    # Fin roots at the CB longitudinally: x = 0 (estimate; **not** REFERENCE B5's x = +0.03 m). B5's own
-    # estimates contradict each other at x = +0.03 m: its lift fit 3 cm ahead of the CB pitches the
-    # vehicle nose-up, so level flight trims at δ = 0.273 (θ = +5.6°, the hull carries part of W - B)
-    # instead of the δ ≈ 0.5 that B5's reasoning intends ("the fins' lift then holds depth near δ = 0.5,
-    # with authority both ways"), and the rigid/flexible open-loop speed ratio is 2.72 (spec 1.6-2.4,
-    # paper Fig. 6 ≈ 2; the rigid-fin vehicle trims nose-up and (W - B) sinθ and the α-drag eat its thrust).
-    # With x = 0 the fin lift makes no pitch moment: trim δ = hover bias 0.518 at θ = 0, and the speed
-    # ratio is 2.31 (tests/nrl/test_nrl_simulate_open_loop.py measures both cases). Price of this choice
-    # (measured, see README "NRL pectoral-fin UUV"): with no lift moment, a heave velocity pitches the
-    # hull (M_uw > 0) so that -u sinθ opposes it, and the steady depth rate per unit δ drops from
-    # -0.082 to -0.024 m/s (linearised); the 1 m depth step becomes authority-limited (δ saturates at 0).
-    fin_x: float = 0.0  # m
+    # z_G = +10 mm below the CB (estimate; REFERENCE B5 says +5 mm, itself an unsupported guess: "bottom-heavy,
+    # stable in pitch/roll"). 10 mm is as plausible for a 33 mm-high hull with its battery pack at the
+    # bottom, and it is what lets B5's fin position (fin_x below) meet the spec: the doubled restoring
+    # moment z_G·W·sinθ (W = 19.4 N) resists the nose-up moment of the fin lift ahead of the CB, so the
+    # rigid-fin vehicle sinks less nose-up (open loop at δ = 0: θ 2.4° against 4.5°, speed 0.118 against
+    # 0.096 m/s) and the speed ratio falls from 2.72 to 2.32. Measured with the previous gains 9.5/0.1/3.0
+    # (python tools/nrl_stability.py --fin-x-sweep --kp 9.5 --ki 0.1 --kd 3; 1 m step, 5 cm band):
+    #   fin_x  z_G    speed ratio  trim δ  θ trim  nonlinear os/settling  linear os/settling
+    #   0      5 mm   2.309        0.518   0°      1.4 % / 44.8 s         0.2 % / 78.2 s  (the previous default)
+    #   0.03   5 mm   2.721        0.273   5.57°   3.1 % / 45.4 s         2.4 % / 50.0 s  (B5 as printed)
+    #   0.03   10 mm  2.321        0.342   2.87°   2.5 % / 45.9 s         1.8 % / 52.1 s  (this default)
+    #   0.015  10 mm  2.247        0.404   1.57°   2.3 % / 44.9 s         1.4 % / 54.1 s
+    #   0.03   15 mm  2.226        0.384   1.93°   2.4 % / 44.9 s         1.6 % / 51.6 s
+    # (spec: ratio 1.6-2.4, paper Fig. 6 ≈ 2; the 1 m step within 5 cm by 60 s, overshoot ≤ 30 %; paper
+    # Fig. 10: linear ≈ nonlinear.) With the gains designed for this default (depth_control.DEFAULT_GAINS)
+    # the same command without --kp/--ki/--kd gives 0.51 % / 45.9 s nonlinear, 0.23 % / 52.1 s linear here.
+    z_G: float = 0.010  # m below the CB
+    # Fin roots x = +0.03 m ahead of the CB (REFERENCE B5: "fins at the sides, ahead of the centre").
+    # The lift ahead of the CB pitches the vehicle nose-up, so level flight trims below the hover bias
+    # (δ = 0.342, θ = +2.87° with z_G = 10 mm; the hull's loads at that α carry part of W - B).
+    # Evidence of the alternative, kept (tests/nrl/test_nrl_simulate_open_loop.py measures each case): with
+    # B5's z_G = 5 mm, x = +0.03 m gives the speed ratio 2.72, outside the spec 1.6-2.4 (the rigid-fin
+    # vehicle sinks 4.5° nose-up and (W - B) sinθ and the α-drag eat its small thrust; trim δ 0.273). The
+    # previous default moved the fin roots to the CB instead (x = 0, z_G = 5 mm): ratio 2.31, trim at the
+    # hover bias δ0 = 0.518 at θ = 0 — but with no lift moment a heave velocity pitches the hull
+    # (M_uw > 0) so that -u sinθ opposes it, the steady depth rate per unit δ drops from -0.082 to
+    # -0.024 m/s (linearised), the 1 m step holds δ at 0 until 44 s (nonlinear) / 77 s (linear) and
+    # the linearised model settles at 78 s against 45 s (no Fig. 10 agreement). Keeping B5's x and a
+    # lower CG meets all three criteria at once.
+    fin_x: float = 0.03  # m
     fin_y: float = 0.10  # m, ± (left fin at -y, right at +y), REFERENCE B5
     fin_z: float = 0.0  # m, REFERENCE B5
     horizontal_tail: TailPlane = field(default_factory=_default_horizontal_tail)

@@ -53,7 +53,7 @@ class PectoralFin(BiouuvSlave):
             "parameter",
             DEFAULTS.fin_x,
             "m",
-            "fin roots, x (at the CB by default; estimate)",
+            "fin roots, x (ahead of the CB; estimate, REFERENCE B5)",
             min=-0.2,
             max=0.2,
         ),

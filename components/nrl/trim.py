@@ -8,8 +8,9 @@ adds the python-control analysis on top and re-exports everything here.
 - :func:`nominal_point`: hover bias δ0, u0 from F̄_T(δ0) = hull drag, w = q = θ = 0; the model's
   residual there is the paper's constant vector E.
 - :func:`find_trim`: exact steady level flight (u̇ = ẇ = q̇ = 0, ż = 0) solving for (u, w, θ, δ). With the
-  fins at the CB (default fin_x = 0) it is the nominal point (δ = δ0, θ = 0); with the lift ahead of the
-  CB (REFERENCE B5's x = +0.03 m) the vehicle trims nose-up and flies at w = u tanθ.
+  lift ahead of the CB (the default, REFERENCE B5's x = +0.03 m) the vehicle trims nose-up and flies at
+  w = u tanθ (δ = 0.342, θ = 2.87° with z_G = 10 mm); with the fins at the CB (fin_x = 0) it is the
+  nominal point (δ = δ0, θ = 0).
 - :func:`linearise_dive_plane`: central-difference Jacobians of the nonlinear dive-plane model
   (vehicle.dive_plane_derivative with the mean fin forces) → A, B (paper eq. 5.2-5.4), state
   [x, z, θ, u, w, q], inputs δ (through both fits), the pair forces (F_T, F_L) or the body load (X, Z, M).

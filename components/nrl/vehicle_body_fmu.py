@@ -9,7 +9,7 @@ and the dive-plane reduction of paper eq. 5.1 (``mode = "dive_plane"``), state [
 load (X, Z, M) (the lateral components of τ are ignored). τ is the external load, the fins' (eq. 4.8),
 held over each communication step; every other load is computed inside, at every RK4 stage:
 
-- the added mass M_A stays with M_RB: strip theory gives 4.6× the rigid mass in heave and 6.0× the pitch
+- the added mass M_A stays with M_RB: strip theory gives 4.6× the rigid mass in heave and 5.9× the pitch
   inertia (REFERENCE B4's "≈ 8×" is against the paper's 2.2 lb); an added-mass force sent across an FMU
   boundary from the previous step's acceleration would multiply the acceleration error by that ratio at
   every step (REFERENCE A5);

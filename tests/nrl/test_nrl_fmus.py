@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 
 from biouuv.components.nrl.fins import fin_pair_load
 from biouuv.components.nrl.parameters import NRLParameters
-from biouuv.components.nrl.trim import find_trim, linearise_dive_plane
+from biouuv.components.nrl.trim import find_trim, hover_bias, linearise_dive_plane
 from biouuv.validate import validate
 
 NRL_FMUS = ("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane")
@@ -192,8 +192,11 @@ def test_depth_controller_samples_whole_strokes_and_holds(fmu_dir):
     changes = np.flatnonzero(np.abs(np.diff(d)) > 0) + 1
     assert list(changes) in ([99], [99, 199], [99, 199, 299])
     assert avgs[99] == pytest.approx(1.0, abs=1e-12)
-    # δ = δ0 - Kp e with e = 0.1 m (too shallow → less lift), constant after the first sample
-    assert d[150] == pytest.approx(d[0] - 2.0 * 0.1, abs=1e-12)
+    # the output starts at delta_init, by default the default vehicle's level-flight trim δ (0.342: the fin
+    # lift ahead of the CB trims it below the hover bias); with Ki = 0 there is no integral to preset, so
+    # after the first sample δ = δ0 - Kp e with the hover bias δ0 and e = 0.1 m (too shallow → less lift)
+    assert d[0] == pytest.approx(find_trim(P)["delta"], abs=1e-12) and d[0] == pytest.approx(0.342, abs=1e-3)
+    assert d[150] == pytest.approx(hover_bias(P) - 2.0 * 0.1, abs=1e-12)
     ctrl.close()
 
 

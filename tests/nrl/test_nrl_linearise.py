@@ -12,6 +12,7 @@ from biouuv.components.nrl.depth_control import DEFAULT_GAINS
 from biouuv.components.nrl.fins import fin_pair_load
 from biouuv.components.nrl.linearise import (
     depth_transfer_function,
+    design_depth_pid,
     find_trim,
     hover_bias,
     implemented_depth_plant,
@@ -39,9 +40,13 @@ def test_margin_code_reproduces_the_paper_plant_numbers():
     assert h["wp"] == pytest.approx(0.193, abs=0.005)
 
 
-@pytest.mark.parametrize("fin_x", [0.0, 0.03])
-def test_trim_is_steady_level_flight(fin_x):
-    p = dataclasses.replace(P, fin_x=fin_x)
+# (fin_x, z_G): the fins at the CB (the previous default), REFERENCE B5 as printed, the default
+CASES = [(0.0, 0.005), (0.03, 0.005), (0.03, 0.010)]
+
+
+@pytest.mark.parametrize(("fin_x", "z_g"), CASES)
+def test_trim_is_steady_level_flight(fin_x, z_g):
+    p = dataclasses.replace(P, fin_x=fin_x, z_G=z_g)
     vm = VehicleModel(p)
     t = find_trim(p, vm)
     xd = vm.dive_plane_derivative(t["x"], fin_pair_load(t["delta"], t["delta"], 0, p)[[0, 2, 4]])
@@ -49,14 +54,15 @@ def test_trim_is_steady_level_flight(fin_x):
     assert 0.0 < t["delta"] < 1.0 and t["u"] > 0.05
     assert t["w"] == pytest.approx(t["u"] * np.tan(t["theta"]), rel=1e-9, abs=1e-15)
     if fin_x == 0.0:
-        # default (parameters.py): fin lift at the CB, so the fins alone hold W - B level at the hover bias
+        # fin lift at the CB, so the fins alone hold W - B level at the hover bias
         assert t["delta"] == pytest.approx(hover_bias(p), abs=1e-9)
         assert abs(t["theta"]) < 1e-9 and t["lift"] == pytest.approx(p.net_weight, rel=1e-9)
     else:
-        # REFERENCE B5's x = +0.03 m: the lift ahead of the CB trims the nose up (measured 5.6°, δ = 0.273)
-        # and the hull then carries part of W - B
-        assert t["theta"] == pytest.approx(np.radians(5.57), abs=np.radians(0.05))
-        assert t["delta"] == pytest.approx(0.273, abs=0.002) and t["lift"] < p.net_weight
+        # the lift 3 cm ahead of the CB trims the nose up and the hull then carries part of W - B:
+        # measured 5.57°, δ = 0.273 with B5's z_G = 5 mm; 2.87°, δ = 0.342 with the default z_G = 10 mm
+        theta, delta = {0.005: (5.57, 0.273), 0.010: (2.87, 0.342)}[z_g]
+        assert t["theta"] == pytest.approx(np.radians(theta), abs=np.radians(0.05))
+        assert t["delta"] == pytest.approx(delta, abs=0.002) and t["lift"] < p.net_weight
     n = nominal_point(p, vm)
     assert n["delta"] == pytest.approx(hover_bias(p)) and abs(n["E"][3]) < 1e-10  # thrust = drag there
 
@@ -87,9 +93,9 @@ def test_open_loop_dive_plane_stable_with_depth_integrator():
     assert control.dcgain(Pz * control.tf([1, -1], [1, 0], 1.0)) > 0  # less δ → deeper
 
 
-@pytest.mark.parametrize("fin_x", [0.0, 0.03])
-def test_pitch_rate_feedback_through_the_lift(fin_x):
-    lin = linearise_dive_plane(dataclasses.replace(P, fin_x=fin_x))
+@pytest.mark.parametrize(("fin_x", "z_g"), CASES)
+def test_pitch_rate_feedback_through_the_lift(fin_x, z_g):
+    lin = linearise_dive_plane(dataclasses.replace(P, fin_x=fin_x, z_G=z_g))
     A, B = lin["A"][1:, 1:], lin["B_forces"][1:, [1]] * lin["lift_slope"]
     Cq = np.zeros((1, 5))
     Cq[0, 4] = 1
@@ -100,21 +106,34 @@ def test_pitch_rate_feedback_through_the_lift(fin_x):
         return np.min(-osc.real / np.abs(osc))
 
     if fin_x == 0.03:
-        # lift 3 cm ahead of the CB: δ = δ_c - K_q q (less lift when pitching nose-up) damps the pitch mode
+        # lift 3 cm ahead of the CB (the default): δ = δ_c - K_q q (less lift when pitching nose-up)
+        # damps the pitch mode (measured ζ 0.304 → 0.313 with z_G = 5 mm; 0.252 → 0.260 with the default
+        # z_G = 10 mm, whose larger restoring moment stiffens the mode: 0.86 → 1.22 rad/s)
         assert damping(0.2) > damping(0.0) > damping(-0.2)
+        assert damping(0.0) == pytest.approx({0.005: 0.304, 0.010: 0.252}[z_g], abs=0.005)
     else:
-        # default, lift at the CB: no pitch arm, only the small heave-pitch coupling of M⁻¹ remains, so
-        # the paper's K_q = 0.2 changes the damping by less than 0.1 % (measured ζ 0.3954 → 0.3952); the
+        # lift at the CB: no pitch arm, only the small heave-pitch coupling of M⁻¹ remains, so the
+        # paper's K_q = 0.2 changes the damping by less than 0.1 % (measured ζ 0.3954 → 0.3952); the
         # pitch mode is damped by the tails already (ζ ≈ 0.40 against 0.30 with the fins ahead)
         assert damping(0.0) == pytest.approx(0.395, abs=0.005)
         assert abs(damping(0.2) - damping(0.0)) < 1e-3 * damping(0.0)
 
 
 def test_pid_loop_margins():
+    # the design criteria of linearise.design_depth_pid (measured GM 10.59 dB, PM 64.2°)
     L = pid_transfer_function(*DEFAULT_GAINS) * implemented_depth_plant(LIN)
     assert np.all(np.abs(control.poles(control.feedback(L, 1))) < 1)
     m = margins(L)
-    assert m["gm_db"] >= 6.0 and m["pm_deg"] >= 45.0
+    assert m["gm_db"] >= 10.0 and m["pm_deg"] >= 45.0
+
+
+def test_default_gains_are_the_design_procedures_result():
+    # DEFAULT_GAINS are not hand-tuned: the grid search of design_depth_pid on the linear implemented loop
+    # (python tools/nrl_stability.py --design) for the default vehicle returns them (about 25 s)
+    d = design_depth_pid(P)
+    assert d["gains"] == DEFAULT_GAINS
+    assert d["margins"]["gm_db"] >= 10.0 and d["margins"]["pm_deg"] >= 45.0
+    assert d["step"]["overshoot_pct"] == pytest.approx(3.4, abs=0.1) and d["step"]["settling_s"] == 9.0
 
 
 def test_stability_analysis_report_and_plots(tmp_path):

@@ -69,12 +69,13 @@ def test_open_loop_runs_match_simulate(fmu_dir, tmp_path):
         }
         if mode == "mean":
             # piecewise-constant fin load, held exactly by the master: only RK4 (h = 0.01 s, local error
-            # ~(h/τ)⁵ with τ ≥ 1 s) against solve_ivp at rtol 1e-10 is left (measured ≤ 2e-11)
+            # ~(h/τ)⁵ with τ ≥ 1 s) against solve_ivp at rtol 1e-10 is left (measured ≤ 8.4e-11)
             assert max(err.values()) < 1e-8, err
         else:
             # the body holds the sinusoidal fin load over each 0.01 s step (zero-order hold): a delay of
             # h/2, so the speed ripple (amplitude ½ p2p_T / ((m + A11) ω)) is off by ω h/2 of itself:
-            # Δu ≈ p2p_T h / (4 (m + A11)) = 7.1e-4 m/s at δ = 1 (measured 7.2e-4)
+            # Δu ≈ p2p_T h / (4 (m + A11)) = 7.06e-4 m/s at δ = 1 (measured 7.14e-4; depth 3.6e-5 m,
+            # pitch 8.4e-5 rad)
             m_surge = P.mass + added_mass_matrix(P)[0, 0]
             estimate = float(thrust_peak_to_peak(delta, P.fins)) * H / (4.0 * m_surge)
             assert err["u"] < 1.2 * estimate, (err, estimate)
@@ -101,8 +102,9 @@ def test_depth_step_scenario_matches_simulate(fmu_dir, tmp_path):
     """The shipped closed-loop scenario (fins in mean mode) against simulate.depth_step, nonlinear and
     linearised. The FMU's stroke averages are rectangle sums of the depth held over each 0.01 s step
     (right end points under Gauss-Seidel, the body steps first); simulate.py integrates exactly. The mean
-    differs by ≈ (h/2)|ż| ≤ 0.005 s × 0.025 m/s = 1.25e-4 m, which moves δ by ≈ Kp·1.25e-4 = 1.2e-3
-    per sample; measured: δ 1.2e-3, depth 1.1e-4 m (nonlinear), 2e-5 m (linear)."""
+    differs by ≈ (h/2)|ż| ≤ 0.005 s × 0.025 m/s = 1.25e-4 m, which moves δ by ≈ Kp·1.25e-4 = 6e-4
+    per sample; measured over 50 s: δ 5.6e-4, depth 6.2e-5 m (nonlinear); the linear run's δ stays at its
+    0 limit from 1 s to 49 s, so the averages do not act and it agrees to 1e-10 m."""
     res = _run(tmp_path, _depth_step_spec(50.0), "depth_step")
     t = res["time"]
     for plant, pre in (("dive", "nl"), ("linear", "lin")):
@@ -111,7 +113,7 @@ def test_depth_step_scenario_matches_simulate(fmu_dir, tmp_path):
         assert np.max(np.abs(z - ref["z"])) < 5e-4
         theta = np.interp(ref["t"], t, res[f"{pre}.theta"])
         assert np.max(np.abs(theta - ref["x"][:, 2])) < 5e-4
-        # the controller's samples: the same δ sequence (at the 0 limit from 1 s to 45 s nonlinear, past 50 s linear)
+        # the controller's samples: the same δ sequence (at the 0 limit from 1 s to 44 s nonlinear, 49 s linear)
         delta = np.interp(ref["control_t"], t, res[f"{pre}_ctrl.delta"])
         assert np.max(np.abs(delta - ref["control_delta"])) < 3e-3
 
@@ -136,9 +138,10 @@ def test_linearisation_jacobians_agree_with_the_fmu_through_the_master(fmu_dir, 
     trim with each state and input perturbed by ±1e-4 gives the step map's Jacobians Φ = ∂x(h)/∂x(0) and
     Γ = ∂x(h)/∂u (held input); then A = log(Φ)/h and B = (∫₀ʰ e^{As} ds)⁻¹ Γ (exact for the linearised
     flow, the body's RK4 step adds O((h|λ|)⁴) ≈ 1e-8). Entries above 1e-6 of the largest agree within 1 %
-    (measured: A 0.05 % — the largest, A[w, w], from the w|w| cross-flow drag that is not differentiable
-    at w = 0 so the ±1e-4 difference sees its slope — and B 2e-6); B_delta through a PectoralFin (mean mode)
-    feeding the body, too. The trim itself: only x moves, at u0."""
+    (measured at the default trim, w0 = 0.0081 m/s: A 2.7e-7, B_tau 1.4e-8, B_delta 2.5e-10, relative; the
+    w|w| cross-flow drag is not differentiable at w = 0, so at a trim with w0 = 0 — the fins at the CB —
+    the ±1e-4 difference sees its slope and A[w, w] differed by 0.05 %); B_delta through a PectoralFin
+    (mean mode) feeding the body, too. The trim itself: only x moves, at u0 cosθ0 + w0 sinθ0."""
     lin = linearise_dive_plane(P)
     x0, tau0, d0 = lin["x0"], lin["tau0"], lin["delta0"]
     components: dict[str, dict] = {"base": _body(x0, tau0)}
@@ -191,7 +194,10 @@ def test_linearisation_jacobians_agree_with_the_fmu_through_the_master(fmu_dir, 
         assert big.sum() >= 3
         np.testing.assert_allclose(ours[big], tool[big], rtol=0.01)
         assert np.max(np.abs(ours - tool)[~big], initial=0.0) < threshold
-    # the trim is steady: only the north position moves, at u0 (the constant vector E)
+    # the trim is steady: only the north position moves, at u0 cosθ0 + w0 sinθ0 (the constant vector E;
+    # the default vehicle trims nose-up, θ0 = 2.87°, flying level at w0 = u0 tanθ0)
     drift = (end("base") - x0) / H
     np.testing.assert_allclose(drift, lin["E"], atol=1e-12)
-    assert drift[0] == pytest.approx(lin["x0"][3], rel=1e-9)
+    u0, w0, th0 = lin["x0"][3], lin["x0"][4], lin["x0"][2]
+    assert drift[0] == pytest.approx(u0 * np.cos(th0) + w0 * np.sin(th0), rel=1e-9)
+    assert abs(drift[1]) < 1e-12  # level

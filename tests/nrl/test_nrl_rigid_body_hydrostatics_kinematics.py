@@ -65,7 +65,7 @@ def test_coriolis_skew_no_work():
 
 
 def test_bottom_heavy_restoring_opposes_pitch_and_roll():
-    p = NRLParameters()  # x_G = 0, z_G = +5 mm
+    p = NRLParameters()  # x_G = 0, z_G = +10 mm
     for angle in (0.05, 0.3, -0.2):
         load_pitch = -restoring_forces(np.array([0, 0, 0, 0, angle, 0]), p)
         load_roll = -restoring_forces(np.array([0, 0, 0, angle, 0, 0]), p)

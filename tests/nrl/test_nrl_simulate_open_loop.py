@@ -23,27 +23,37 @@ def test_speed_ratio_follows_the_quadratic_drag_law_without_vertical_imbalance()
     assert r0["u"] == pytest.approx(u_drag, rel=2e-3)
 
 
-@pytest.mark.parametrize("fin_x", [0.03, 0.0])
-def test_rigid_vs_flexible_speed_ratio_and_trim_against_the_fin_position(fin_x):
-    """Evidence for the fin-position decision (parameters.py, NRLParameters.fin_x).
+@pytest.mark.parametrize(("fin_x", "z_g"), [(0.03, 0.005), (0.0, 0.005), (0.03, 0.010)])
+def test_rigid_vs_flexible_speed_ratio_and_trim_against_the_fin_position_and_cg(fin_x, z_g):
+    """Evidence for the fin-position and CG decision (parameters.py, NRLParameters.fin_x and z_G).
 
-    REFERENCE B5's fin roots at x = +0.03 m: measured ratio 2.72 (outside the spec 1.6-2.4; paper Fig. 6
-    ≈ 2) and level-flight trim at δ = 0.273, not the δ ≈ 0.5 B5 intends: the rigid-fin vehicle sinks and
-    trims nose-up (fin lift ahead of the CB), so (W - B) sinθ and the α-drag eat a large part of its small
-    thrust. The default x = 0: ratio 2.31 (inside) and trim at the hover bias δ0 = 0.518 (θ = 0).
+    REFERENCE B5 as printed (fin roots x = +0.03 m, z_G = 5 mm): measured ratio 2.72 (outside the spec
+    1.6-2.4; paper Fig. 6 ≈ 2) and level-flight trim at δ = 0.273, θ = 5.57°: the rigid-fin vehicle sinks
+    and trims nose-up (fin lift ahead of the CB), so (W - B) sinθ and the α-drag eat a large part of its
+    small thrust. The previous default, fins at the CB (x = 0, z_G = 5 mm): ratio 2.31, trim at the hover
+    bias δ0 = 0.518, θ = 0 (but the 1 m step then saturates and the linearised model settles at 78 s:
+    test_nrl_simulate_closed_loop.py). The default, B5's x = +0.03 m with z_G = 10 mm: the larger
+    restoring moment halves the trim pitch (2.87°, δ = 0.342) and the ratio is 2.32 (inside).
     """
-    p = dataclasses.replace(P, fin_x=fin_x)
+    p = dataclasses.replace(P, fin_x=fin_x, z_G=z_g)
     r0, r1 = open_loop_speed(p, 0.0), open_loop_speed(p, 1.0)
     ratio = r1["u"] / r0["u"]
     trim = find_trim(p)
-    if fin_x == 0.03:
+    if (fin_x, z_g) == (0.03, 0.005):
         assert ratio == pytest.approx(2.72, abs=0.01) and ratio > 2.4
         assert trim["delta"] == pytest.approx(0.273, abs=0.002)
-    else:
+        assert np.degrees(trim["theta"]) == pytest.approx(5.57, abs=0.05)
+    elif fin_x == 0.0:
         assert 1.6 <= ratio <= 2.4 and ratio == pytest.approx(2.31, abs=0.01)
         assert trim["delta"] == pytest.approx(hover_bias(p), abs=1e-9) and hover_bias(p) == pytest.approx(
             0.518, abs=1e-3
         )
+        assert abs(trim["theta"]) < 1e-9
+    else:
+        assert (p.fin_x, p.z_G) == (P.fin_x, P.z_G)  # the default vehicle
+        assert 1.6 <= ratio <= 2.4 and ratio == pytest.approx(2.32, abs=0.01)
+        assert trim["delta"] == pytest.approx(0.342, abs=0.002)
+        assert np.degrees(trim["theta"]) == pytest.approx(2.87, abs=0.05)
     # steady surge balance of the rigid-fin run (thrust = hull drag + (W - B) sinθ + ...): it sinks nose-up
     x = r0["run"]["x"][-1]
     assert abs(x[3] - r0["run"]["x"][-20, 3]) < 1e-4 and x[2] > 0
