@@ -3,12 +3,14 @@
 Exit codes: 0 success / all checks pass; 1 a check failed (or an FMU is not clean, for ``validate``);
 2 bad input found before stepping (scenario, FMU, arguments); 3 the simulation failed while stepping
 (partial results kept); 130/143 interrupted by SIGINT/SIGTERM. Problems print one paragraph, no
-traceback unless ``--debug``.
+traceback unless ``--debug``. Output into a closed pipe (``biouuv info X.fmu | head``) ends quietly.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 import traceback
 from collections.abc import Sequence
@@ -21,11 +23,41 @@ class UsageError(Exception):
     """A command-line problem (exit 2)."""
 
 
+class _TerminatedError(Exception):
+    """SIGTERM outside a run's stepping loop (which handles it itself)."""
+
+
+_stdout_closed = False
+
+
+def _out(text: str = "") -> None:
+    """Print to stdout; once the reader has gone (a closed pipe), print nothing more and stay quiet."""
+    global _stdout_closed
+    if _stdout_closed:
+        return
+    try:
+        print(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _stdout_closed = True
+        _silence_stdout()
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's final flush does not complain either."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+
+
 def _cmd_build(args: argparse.Namespace) -> int:
     from biouuv.build import build
 
     for name, path, rebuilt in build(args.names or None, Path(args.out), force=args.force):
-        print(f"{'built  ' if rebuilt else 'current'} {name:24s} {path}")
+        _out(f"{'built  ' if rebuilt else 'current'} {name:24s} {path}")
     return 0
 
 
@@ -36,11 +68,11 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     for path in args.fmus:
         problems, notes = validate(Path(path))
         status = "clean" if not problems else f"{len(problems)} problem(s)"
-        print(f"{path}: {status}")
+        _out(f"{path}: {status}")
         for problem in problems:
-            print(f"  problem: {problem}")
+            _out(f"  problem: {problem}")
         for note in notes:
-            print(f"  note: {note}")
+            _out(f"  note: {note}")
         dirty += bool(problems)
     return 1 if dirty else 0
 
@@ -51,17 +83,17 @@ def _cmd_info(args: argparse.Namespace) -> int:
     desc = FmuDescription.load(Path(args.fmu))
     try:
         md = desc.model
-        print(f"{desc.path}")
-        print(f"  model:       {md.modelName}  (FMI {md.fmiVersion}, co-simulation, {md.generationTool or '?'})")
+        _out(f"{desc.path}")
+        _out(f"  model:       {md.modelName}  (FMI {md.fmiVersion}, co-simulation, {md.generationTool or '?'})")
         if md.description:
-            print(f"  description: {md.description}")
-        print(
+            _out(f"  description: {md.description}")
+        _out(
             f"  state:       get/set {'yes' if desc.can_get_set_state else 'no'}, serialize "
             f"{'yes' if desc.can_serialize_state else 'no'}; variable step "
             f"{'yes' if desc.can_handle_variable_step else 'no'}"
         )
         if desc.default_step:
-            print(f"  default step: {desc.default_step:g} s")
+            _out(f"  default step: {desc.default_step:g} s")
         rows = [("name", "causality", "variability", "type", "unit", "start", "depends on / description")]
         for var in desc.variables.values():
             if var.causality == "local" and not args.all:
@@ -73,7 +105,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
             rows.append((var.name, var.causality, var.variability, var.fmi_type, var.unit or "", start, extra))
         widths = [max(len(r[i]) for r in rows) for i in range(6)]
         for row in rows:
-            print("  " + "  ".join(c.ljust(w) for c, w in zip(row[:6], widths, strict=True)) + "  " + row[6])
+            _out("  " + "  ".join(c.ljust(w) for c, w in zip(row[:6], widths, strict=True)) + "  " + row[6])
     finally:
         desc.close()
     return 0
@@ -82,8 +114,12 @@ def _cmd_info(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     from biouuv.cosim.engine import RunOptions, Simulation
     from biouuv.scenario import load_scenario
+    from biouuv.ssp import is_ssp, load_ssp, warn_stderr
 
-    scenario = load_scenario(Path(args.scenario), args.set)
+    if is_ssp(args.scenario):  # an SSP archive: converted to a Scenario, run by the same engine
+        scenario = load_ssp(Path(args.scenario), args.set, warn=warn_stderr, step=args.step, stop=args.stop_time)
+    else:
+        scenario = load_scenario(Path(args.scenario), args.set)
     options = RunOptions(
         out_dir=Path(args.out) if args.out else None,
         fmu_dir=Path(args.fmu_dir) if args.fmu_dir else None,
@@ -97,13 +133,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     sim = Simulation(scenario, options)
     plan = sim.prepare()
     if args.plan:
-        print(plan.describe(sim.base_step))
+        _out(plan.describe(sim.base_step))
         return 0
     result = sim.run()
     summary = result.summary
     out = result.out_dir
     timing = summary["timing"]
-    print(
+    _out(
         f"{scenario.name}: {result.status} — {summary['steps']} steps to t = {summary['time_reached']:g} s "
         f"(init {timing['init_s']:.2f} s, stepping {timing['step_s']:.2f} s)"
     )
@@ -111,10 +147,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         mark = "PASS" if check.passed else ("FAIL" if check.required else "miss")
         value = "n/a" if check.value is None else f"{check.value:.4g}"
         info = "" if check.required else " (reported, not required)"
-        print(f"  {mark}  {check.name}: {check.metric} = {value} (limit {check.limit}){info}")
+        _out(f"  {mark}  {check.name}: {check.metric} = {value} (limit {check.limit}){info}")
+    for warning in summary.get("warnings", [])[:10]:
+        print(f"warning: {warning}", file=sys.stderr)
     if summary.get("error"):
         print(f"error: {summary['error']}", file=sys.stderr)
-    print(f"results: {out / 'results.csv'}  summary: {out / 'summary.json'}")
+    _out(f"results: {out / 'results.csv'}  summary: {out / 'summary.json'}")
     return result.exit_code
 
 
@@ -154,6 +192,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-build", action="store_true", help="do not rebuild stale component FMUs")
     p.add_argument("--plan", action="store_true", help="print the coupling plan and exit")
     p.set_defaults(func=_cmd_run)
+
+    from biouuv.interop_cli import register
+
+    register(sub)  # export-ssp, export-fmu, sweep
     return parser
 
 
@@ -163,8 +205,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     from biouuv.cosim.fmu import FmuError
     from biouuv.scenario import ScenarioError
 
+    global _stdout_closed
+    _stdout_closed = False
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    if threading_main():
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         return int(args.func(args))
     except (ScenarioError, FmuError, BuildError, UsageError) as exc:
@@ -175,6 +222,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except _TerminatedError:
+        print("terminated", file=sys.stderr)
+        return 143
+    except BrokenPipeError:  # a write to stdout outside _out(): the reader has gone, stay quiet
+        _silence_stdout()
+        return 141
     except Exception as exc:
         if args.debug:
             traceback.print_exc()
@@ -184,6 +237,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_INTERNAL
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def threading_main() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise _TerminatedError()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -125,9 +125,7 @@ def _build_one(name: str, out_dir: Path, gcc: str, headers: Path) -> Path:
     return fmu
 
 
-def build_c_fmus(
-    out_dir: str | os.PathLike[str] = DEFAULT_OUT, names: list[str] | None = None
-) -> dict[str, Path]:
+def build_c_fmus(out_dir: str | os.PathLike[str] = DEFAULT_OUT, names: list[str] | None = None) -> dict[str, Path]:
     """Build the C FMUs ``names`` (default: all in ``tools/c_fmus/``) into ``out_dir``.
 
     Up-to-date ``.fmu`` files are kept.  Returns ``{name: path of the .fmu}``.
@@ -160,12 +158,8 @@ def build_c_fmus(
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point; returns the process exit code."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument(
-        "names", nargs="*", metavar="NAME", help=f"FMUs to build (default: all of {available_fmus()})"
-    )
-    parser.add_argument(
-        "--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default: {DEFAULT_OUT})"
-    )
+    parser.add_argument("names", nargs="*", metavar="NAME", help=f"FMUs to build (default: all of {available_fmus()})")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default: {DEFAULT_OUT})")
     args = parser.parse_args(argv)
     try:
         fmus = build_c_fmus(args.out, args.names or None)

@@ -41,7 +41,7 @@ from fmpy.fmi2 import (
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-FMUS = ["FirstOrderLag", "FirstOrderLag3", "Crasher"]
+FMUS = ["FirstOrderLag", "FirstOrderLag3", "Crasher", "PositionPid"]  # PositionPid: tests/interop
 LAG_PARAMS = {"T": 0.05, "K": 1.5, "y0": 0.5}
 
 
@@ -161,9 +161,7 @@ def run(slave: FMU2Slave | FMU3Slave, t: float, steps: list[tuple[float, float]]
 def random_steps(n: int, seed: int = 1) -> list[tuple[float, float]]:
     """n random (step size, input) pairs."""
     rng = np.random.default_rng(seed)
-    return [
-        (float(h), float(u)) for h, u in zip(rng.uniform(1e-4, 0.03, n), rng.uniform(-2, 2, n), strict=True)
-    ]
+    return [(float(h), float(u)) for h, u in zip(rng.uniform(1e-4, 0.03, n), rng.uniform(-2, 2, n), strict=True)]
 
 
 # ---- build script ---------------------------------------------------------------------------------
@@ -186,9 +184,7 @@ def test_build_layout_and_exports(c_fmus: dict[str, Path]) -> None:
             lib = Path(zf.extract(so, fmu.parent / f"{name}-nm"))
         header = (headers / ("fmi3Functions.h" if fmi3 else "fmi2Functions.h")).read_text()
         expected = set(re.findall(r"_Export\s+\w+TYPE\s+(\w+);", header))
-        nm = subprocess.run(
-            ["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True
-        )
+        nm = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True)
         exported = {line.split()[-1] for line in nm.stdout.splitlines() if line.split()[1:2] == ["T"]}
         assert exported == expected, name
 
