@@ -32,10 +32,12 @@ from __future__ import annotations
 import copy
 import math
 import pickle
+import sys
 import traceback
 from abc import abstractmethod
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -279,6 +281,22 @@ class BiouuvSlave(Fmi2Slave):
         if len(flat) != stop - start:
             raise ValueError(f"{name}: {len(flat)} values for {stop - start} elements")
         self.values[start:stop] = flat
+
+    def resource_path(self, relative: str) -> Path:
+        """Path of a file declared in ``RESOURCES``, inside this instance's own extracted FMU.
+
+        pythonfmu gives each instance its FMU's resources folder; the builder bundles the file beside the
+        wrapper module there. The module's ``__file__`` is not used: a process shares one module between all
+        instances of an FMU, and the folder it was first loaded from may already be gone. Outside an FMU (the
+        class used directly) the file is found beside the wrapper module.
+        """
+        module = type(self).__module__
+        if self.resources:
+            root = Path(str(self.resources).removeprefix("file://"))
+            candidate = root.joinpath(*module.split(".")[:-1], relative)
+            if candidate.is_file():
+                return candidate
+        return Path(sys.modules[module].__file__).resolve().parent / relative  # type: ignore[arg-type]
 
     def log_error(self, message: str) -> None:
         """Log ``message`` with status Error (shown by importers with logging on)."""

@@ -12,8 +12,10 @@ t_{n+1} = t_n + h:
 - **Jacobi**: every FMU's inputs are set from the values at t_n, all step, then all outputs are read (as
   OSP libcosim does). A feedthrough output therefore reaches its consumers one step late.
 
-Multi-rate: a node with ``rate`` k steps only when n is a multiple of k, over k·h, with the inputs
-sampled at that point; its outputs are held until its next step.
+Multi-rate: a node with ``rate`` k steps when n is a multiple of k, over k·h, with its inputs sampled at
+that point; its outputs are read at the end of that interval (after base step n + k − 1), so the value it
+reaches at t_n + k·h becomes visible at t_n + k·h and is held until its next communication point — the
+sample-and-hold of the DESIGN, and OSP libcosim's semantics.
 
 :func:`propagate` finds consistent values at one communication point by repeated set-inputs/get-outputs
 passes (no stepping): one pass suffices without feedthrough cycles, real algebraic loops are iterated
@@ -135,11 +137,16 @@ class GaussSeidel(Algorithm):
         h = self.h
         for node in self.nodes:
             k = node.rate
-            if k != 1 and n % k:
+            if k == 1:
+                node.set_inputs(values)
+                node.instance.do_step(t, h)
+                node.get_outputs(values)
                 continue
-            node.set_inputs(values)
-            node.instance.do_step(t, k * h)
-            node.get_outputs(values)
+            if n % k == 0:
+                node.set_inputs(values)
+                node.instance.do_step(t, k * h)
+            if (n + 1) % k == 0:
+                node.get_outputs(values)
 
 
 class Jacobi(Algorithm):
@@ -147,13 +154,15 @@ class Jacobi(Algorithm):
 
     def step(self, n: int, t: float, values: list[float]) -> None:
         h = self.h
-        active = [node for node in self.nodes if node.rate == 1 or n % node.rate == 0]
-        for node in active:
+        nodes = self.nodes
+        starting = [node for node in nodes if node.rate == 1 or n % node.rate == 0]
+        for node in starting:
             node.set_inputs(values)
-        for node in active:
+        for node in starting:
             node.instance.do_step(t, node.rate * h)
-        for node in active:
-            node.get_outputs(values)
+        for node in nodes:
+            if node.rate == 1 or (n + 1) % node.rate == 0:
+                node.get_outputs(values)
 
 
 ALGORITHMS: dict[str, type[Algorithm]] = {"gauss-seidel": GaussSeidel, "jacobi": Jacobi}

@@ -45,7 +45,7 @@ from biouuv.cosim.algorithms import (
     propagate,
 )
 from biouuv.cosim.fmu import FmuCallError, FmuDescription, FmuError, FmuInstance, VariableInfo
-from biouuv.cosim.graph import Connection, Plan, make_plan, resolve_connections
+from biouuv.cosim.graph import Connection, Plan, expand_indices, make_plan, resolve_connections
 from biouuv.cosim.guards import (
     SIGNAL_GRACE_S,
     CallInfo,
@@ -61,7 +61,6 @@ from biouuv.scenario import CheckSpec, PlotSpec, Scenario, ScenarioError, Signal
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_SIM_FAILED = 0, 1, 2, 3
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
 MAX_STEPS = 1e10
-_WILDCARD = re.compile(r"\[\*\]")
 
 
 @dataclass
@@ -165,28 +164,15 @@ def _is_file(path: Path) -> bool:
 
 # ---- signals and wildcards ----------------------------------------------------------------------------
 def expand(text: str, descriptions: dict[str, FmuDescription]) -> list[tuple[str, str]]:
-    """``inst.q[*]`` → [("1", "inst.q[1]"), ...] over the variables that exist; no wildcard → [("", text)]."""
-    if "[*]" not in text:
+    """``inst.q[*]`` → [("1", "inst.q[1]"), ...] over the variables that exist (``"1,2"`` for matrices);
+    no wildcard → [("", text)]. Shares :func:`biouuv.cosim.graph.expand_indices` with the connections."""
+    if "[*]" not in text or "." not in text:
         return [("", text)]
     instance, variable = text.split(".", 1)
-    desc = descriptions.get(instance)
-    if desc is None:
+    if instance not in descriptions:
         return [("", text)]
-    pattern = re.compile("^" + _WILDCARD.sub(r"\\[(\\d+)\\]", re.escape(variable).replace(r"\[\*\]", "[*]")) + "$")
-    found = []
-    for name in desc.variables:
-        m = pattern.match(name)
-        if m:
-            found.append((",".join(m.groups()), f"{instance}.{name}"))
-    found.sort(key=lambda item: [int(x) for x in item[0].split(",")])
-    return found
-
-
-@dataclass
-class _Slot:
-    index: int
-    node: str
-    var: VariableInfo
+    found = expand_indices(SignalRef(instance, variable), descriptions)
+    return sorted(((k, str(ref)) for k, ref in found.items()), key=lambda kv: [int(x) for x in re.split("[,;]", kv[0])])
 
 
 class Simulation:

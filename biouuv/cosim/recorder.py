@@ -37,6 +37,9 @@ class CsvRecorder:
         self.last_time: float | None = None
         self.last_written: float | None = None  # time of the last row on disk
         self.listeners: list[BlockListener] = []
+        self._pending_times: list[np.ndarray] = []  # rows written but not yet given to the listeners
+        self._pending_block: list[np.ndarray] = []
+        self._pending_rows = 0
         self._lock = threading.Lock()
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "w", encoding="utf-8", newline="")  # noqa: SIM115 - closed in close()
@@ -62,8 +65,7 @@ class CsvRecorder:
             if n == 0 or self._file.closed:
                 return
             times, block = self.times[:n], self.block[:n]
-            for listener in self.listeners:
-                listener(times, block)
+            self._feed_listeners(times, block, final=False)
             text = "".join(
                 repr(float(t)) + "," + ",".join(map(repr, r)) + "\n" if len(r) else repr(float(t)) + "\n"
                 for t, r in zip(times.tolist(), block.tolist(), strict=True)
@@ -74,12 +76,34 @@ class CsvRecorder:
             self.last_written = float(times[-1])
             self.rows = 0
 
+    def _feed_listeners(self, times: np.ndarray, block: np.ndarray, final: bool) -> None:
+        """Give the listeners the rows in chunks of exactly ``block_rows`` (and the remainder at the end),
+        whatever the flushes were: the checks' sums then do not depend on when the file was flushed, so the
+        same run gives the same check values to the last bit."""
+        if not self.listeners:
+            return
+        if len(times):
+            self._pending_times.append(times.copy())
+            self._pending_block.append(block.copy())
+            self._pending_rows += len(times)
+        size = len(self.times)
+        while self._pending_rows >= size or (final and self._pending_rows):
+            all_times = np.concatenate(self._pending_times)
+            all_block = np.concatenate(self._pending_block)
+            take = min(size, len(all_times))
+            for listener in self.listeners:
+                listener(all_times[:take], all_block[:take])
+            self._pending_times = [all_times[take:]]
+            self._pending_block = [all_block[take:]]
+            self._pending_rows = len(all_times) - take
+
     def close(self) -> None:
         """Flush what is buffered and close the file (safe to call twice)."""
         if self._file.closed:
             return
         try:
             self.flush()
+            self._feed_listeners(self.times[:0], self.block[:0], final=True)
         finally:
             self._file.close()
 

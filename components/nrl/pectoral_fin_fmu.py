@@ -20,7 +20,6 @@ falls strictly inside a communication step latches the input held over that step
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 
@@ -79,9 +78,8 @@ class PectoralFin(BiouuvSlave):
         fits = dataclasses.replace(DEFAULTS.fins, frequency=float(g("frequency")))
         self.params = dataclasses.replace(DEFAULTS, fin_x=g("fin_x"), fin_y=g("fin_y"), fin_z=g("fin_z"), fins=fits)
         self.mode = g("mode")
-        # found relative to this file: the builder bundles the CSV beside the wrapper (RESOURCES)
-        here = Path(__file__).resolve().parent
-        self.table = FinForceTable(here / HISTORY_CSV) if self.mode == "time_history" else None
+        # bundled beside the wrapper in this instance's own resources folder (RESOURCES)
+        self.table = FinForceTable(self.resource_path(HISTORY_CSV)) if self.mode == "time_history" else None
         pair = self._pair()
         pair.state = dataclasses.replace(pair.state, stroke_start=self.time)
         self.fin_state = pair.state

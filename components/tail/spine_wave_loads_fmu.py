@@ -55,9 +55,14 @@ class SpineWaveLoads(BiouuvSlave):
         self.params = tail_parameters_from(self)
         self.wave = SpineWave(c1=g("c1"), c2=g("c2"), wavelength=g("wavelength"), frequency=g("frequency"))
         self.window = RunningWindow(g("averaging_time"), N_LINKS)
+        self._cache = None
 
     def _loads(self, t: float):
-        return continuous_joint_loads(self.params, self.wave, t, float(self.get("U")))[0]
+        """Loads at time t for the current U (the step and the outputs after it share one evaluation)."""
+        key = (t, float(self.get("U")))
+        if self._cache is None or self._cache[0] != key:
+            self._cache = (key, continuous_joint_loads(self.params, self.wave, key[0], key[1])[0])
+        return self._cache[1]
 
     def step(self, t: float, h: float) -> None:
         loads = self._loads(t + h)

@@ -89,12 +89,6 @@ def test_event_semantics_differ(fmu_dir, tmp_path):
     assert errors["plant.x"] > 0.1  # a one-step shift of the response: far beyond the 1e-6 agreement above
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="multi-rate semantics differ: our master reads a slow component's outputs right after it steps "
-    "(consumers and the record see its value at t + k·h from t + h on); libcosim transfers them when the "
-    "simulation time reaches t + k·h. Engine change proposed in the interoperability report.",
-)
 def test_multi_rate_matches_libcosim(fmu_dir, tmp_path):
     scenario = event_free(scenario_or_skip("spring_pid"))
     scenario.components["ctrl"].step = 0.01  # 10 base steps

@@ -267,3 +267,34 @@ def test_fmus_run_without_the_repository_or_python_control(fmu_dir, tmp_path):
     # held at trim by the trim load (the mean fin load at the hover bias)
     assert u_body == pytest.approx(trim["u"], rel=1e-9) and u_lin == pytest.approx(trim["u"], rel=1e-12)
     assert delta == 0.0  # 1 m too shallow: Kp·1 m saturates the command at its lower limit
+
+
+def test_fin_table_is_found_in_each_instances_own_resources(fmu_dir):
+    """Two PectoralFin instances extracted to different folders in one process, the first folder deleted
+    before the second loads: the CSV is read from each instance's own resources, not the shared module's
+    ``__file__`` (slave.resource_path)."""
+    import shutil
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    path = str(fmu_dir / "PectoralFin.fmu")
+    thrusts = []
+    for k in range(2):
+        md = read_model_description(path)
+        folder = extract(path)
+        fmu = FMU2Slave(
+            guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"fin{k}"
+        )
+        refs = {v.name: v.valueReference for v in md.modelVariables}
+        fmu.instantiate()
+        fmu.setString([refs["mode"]], ["time_history"])
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.doStep(0.0, 0.01)
+        thrusts.append(fmu.getReal([refs["thrust"]])[0])
+        fmu.terminate()
+        fmu.freeInstance()
+        shutil.rmtree(folder)
+    assert thrusts[0] == thrusts[1] and thrusts[0] > 0

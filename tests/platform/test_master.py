@@ -139,7 +139,9 @@ record: [plant.x, ctrl.u]
     assert result.summary["plan"]["order"] == ["plant", "ctrl"]
     u = read_results(tmp_path / "out" / "results.csv")["ctrl.u"]
     changes = np.nonzero(np.diff(u))[0] + 1  # rows where u changed
-    assert len(changes) > 10 and np.all(changes % 10 == 1)  # only right after the controller's steps
+    # the controller samples y at t = 0.01 k and its new output appears at t = 0.01 (k + 1): sample and hold,
+    # visible at the end of its own step (OSP libcosim's semantics)
+    assert len(changes) > 10 and np.all(changes % 10 == 0)
 
 
 def test_events_set_and_bias(fmu_dir, tmp_path):
@@ -227,3 +229,25 @@ def test_set_override_and_stop_time(fmu_dir, tmp_path, capsys):
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["steps"] == 2000 and summary["stop"] == 2.0
     assert code in (0, 1)
+
+
+def test_check_values_do_not_depend_on_when_results_are_flushed(tmp_path):
+    """The recorder gives its listeners (the checks) fixed-size chunks, whatever the flushes were."""
+    from biouuv.cosim.recorder import CsvRecorder
+
+    rng = np.random.default_rng(0)
+    rows = rng.normal(size=(3000, 2)) * 1e3
+    sums = []
+    for flush_every in (None, 7, 333):
+        seen = []
+        rec = CsvRecorder(tmp_path / f"r{flush_every}.csv", ["a", "b"], block_rows=100)
+        rec.listeners.append(lambda t, b, seen=seen: seen.append(float(b[:, 0].sum())))
+        for k, row in enumerate(rows):
+            rec.append(k * 1e-3, row)
+            if flush_every and k % flush_every == 0:
+                rec.flush()
+        rec.close()
+        sums.append(seen)
+        assert [len(x) for x in [seen]] == [30]
+    assert sums[0] == sums[1] == sums[2]
+    assert (tmp_path / "rNone.csv").read_bytes() == (tmp_path / "r7.csv").read_bytes()
