@@ -143,14 +143,21 @@ def bench_overhead(repeat: int, tmp: Path) -> list[dict]:
         path = tmp / f"chain{n}.yaml"
         path.write_text(chain_scenario(n, 5000))
         cases.append((f"{n} pass-through FMU{'s' if n > 1 else ''}", path, None))
-    real = {1: None, 2: None, 6: ROOT / "scenarios" / "vcuuv_noise_disturbance.yaml"}
-    for n, scenario in real.items():
-        if scenario is None:
-            continue
+    # real components: the tail plant under its controller's torque (1), the demo plant + PID loop (2), the
+    # tail with sensor and disturbance (6 FMUs)
+    one = (ROOT / "scenarios" / "vcuuv_tracking.yaml").read_text().split("components:")[0] + (
+        "components:\n  plant: {fmu: TailPlant}\nconnections: []\nrecord: []\n"
+    )
+    (tmp / "real1.yaml").write_text(one)
+    cases.append(("1 real FMU (TailPlant)", tmp / "real1.yaml", 1.0))
+    for n, scenario, label in (
+        (2, ROOT / "scenarios" / "spring_pid.yaml", "2 real FMUs (spring_pid)"),
+        (6, ROOT / "scenarios" / "vcuuv_noise_disturbance.yaml", "6 real tail FMUs (vcuuv_noise_disturbance)"),
+    ):
         text = scenario.read_text().split("record:")[0] + "record: []\n"
         path = tmp / f"real{n}.yaml"
         path.write_text(text)
-        cases.append((f"{n} real tail FMUs (vcuuv_noise_disturbance)", path, 1.0))
+        cases.append((label, path, 1.0 if n == 6 else None))
     for label, path, stop in cases:
         ours, hand = median_pair(
             repeat,
@@ -200,17 +207,21 @@ def bench_scenarios(repeat: int) -> list[dict]:
         stop = load_scenario(nrl).stop
 
         def nrl_mono() -> float:
+            """The scenario's two vehicles (nonlinear dive plane and linearised) as monolithic runs."""
+            from biouuv.components.nrl.linearise import linearise_dive_plane
             from biouuv.components.nrl.parameters import NRLParameters
             from biouuv.components.nrl.simulate import depth_step
 
+            params = NRLParameters()
             t0 = time.perf_counter()
-            depth_step(NRLParameters(), 1.0, "dive")
+            depth_step(params, step=1.0, plant="dive", t_final=stop)
+            depth_step(params, step=1.0, plant="linear", t_final=stop, lin=linearise_dive_plane(params))
             return time.perf_counter() - t0
 
         ours, mono = median_pair(repeat, lambda: run_master(nrl)[0], nrl_mono)
         rows.append(
             {
-                "scenario": f"nrl_depth_step ({stop:g} s)",
+                "scenario": f"nrl_depth_step (2 vehicles, fins, controllers; {stop:g} s)",
                 "stepping_s": ours,
                 "real_time_factor": stop / ours,
                 "monolithic_s": mono,
@@ -238,7 +249,8 @@ def bench_peers(repeat: int, tmp: Path) -> list[dict]:
         import time
         from libcosimpy.CosimExecution import CosimExecution
         ex = CosimExecution.from_ssp_file({str(ssp)!r}, step_size={int(1e6)})
-        t0 = time.perf_counter(); ex.simulate_until({int(stop * 1e9)}); print(time.perf_counter() - t0)
+        t0 = time.perf_counter(); ex.simulate_until({int(stop * 1e9)}); print("ELAPSED", time.perf_counter() - t0)
+        import os, sys; sys.stdout.flush(); os._exit(0)  # libcosim 0.11 can abort in its teardown
         """
     )
     simulate_ssp = textwrap.dedent(
@@ -247,7 +259,7 @@ def bench_peers(repeat: int, tmp: Path) -> list[dict]:
         from fmpy.ssp.simulation import simulate_ssp
         t0 = time.perf_counter()
         simulate_ssp({str(ssp)!r}, stop_time={stop}, step_size=1e-3)
-        print(time.perf_counter() - t0)
+        print("ELAPSED", time.perf_counter() - t0)
         """
     )
 
@@ -255,7 +267,8 @@ def bench_peers(repeat: int, tmp: Path) -> list[dict]:
         res = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, check=False, timeout=900)
         if res.returncode != 0:
             raise RuntimeError(res.stderr.strip()[-300:])
-        return float(res.stdout.strip().splitlines()[-1])
+        elapsed = [line.split()[1] for line in res.stdout.splitlines() if line.startswith("ELAPSED ")]
+        return float(elapsed[-1])  # the engines print their own log lines too
 
     rows = []
     for peer, code in (("OSP libcosim (libcosimpy)", libcosim), ("fmpy simulate_ssp", simulate_ssp)):
