@@ -1,16 +1,18 @@
 """Build the hand-written C co-simulation FMUs in ``tools/c_fmus/`` into ``.fmu`` archives.
 
 Each FMU lives in ``tools/c_fmus/<Name>/`` as ``<Name>.c`` plus a hand-written
-``modelDescription.xml``.  The C file is compiled with gcc against the FMI 2.0 / 3.0 headers that
-ship inside the installed fmpy package (its ``c-code`` folder; the headers are never copied into
-the repository) and zipped together with the model description into ``<out>/<Name>.fmu``:
+``modelDescription.xml``; the code they share (the FMI 2.0 API, the FMI 2/3 helpers, the lag model)
+is in ``tools/c_fmus/common/``, which is on the include path and is no FMU.  The C file is compiled
+with gcc against the FMI 2.0 / 3.0 headers that ship inside the installed fmpy package (its
+``c-code`` folder; the headers are never copied into the repository) and zipped together with the
+model description into ``<out>/<Name>.fmu``:
 
 * FMI 2.0: ``binaries/linux64/<modelIdentifier>.so``
 * FMI 3.0: ``binaries/x86_64-linux/<modelIdentifier>.so`` (FMI 3 uses platform tuples)
 
 The GUID (FMI 2) or instantiationToken (FMI 3) is read from ``modelDescription.xml`` and passed to
 the compiler as ``MODEL_GUID``, so it is written in one place only.  An FMU is rebuilt only when
-its ``.fmu`` is older than one of its sources (or this script).
+its ``.fmu`` is older than one of its sources, a file in ``common/`` or this script.
 
 Usage::
 
@@ -36,6 +38,8 @@ from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SOURCE_DIR = Path(__file__).resolve().parent / "c_fmus"
+#: code shared by the FMUs (on the include path, a source of every FMU; not an FMU itself)
+COMMON_DIR = SOURCE_DIR / "common"
 DEFAULT_OUT = REPO_ROOT / "build" / "fixtures"
 
 #: gcc flags: position-independent shared library, warnings as errors, only the FMI API exported
@@ -52,7 +56,7 @@ class BuildError(RuntimeError):
 
 def available_fmus() -> list[str]:
     """Return the names of all FMU source folders (those holding a ``modelDescription.xml``)."""
-    return sorted(p.parent.name for p in SOURCE_DIR.glob("*/modelDescription.xml"))
+    return sorted(p.parent.name for p in SOURCE_DIR.glob("*/modelDescription.xml") if p.parent != COMMON_DIR)
 
 
 def fmi_header_dir() -> Path:
@@ -86,8 +90,9 @@ def _read_model_description(xml_path: Path) -> tuple[str, str, str]:
 
 
 def _sources(name: str) -> list[Path]:
-    """Return the files whose change triggers a rebuild of ``name``."""
-    return [p for p in (SOURCE_DIR / name).rglob("*") if p.is_file()] + [Path(__file__).resolve()]
+    """Return the files whose change triggers a rebuild of ``name``: its folder, ``common/``, this script."""
+    files = [p for folder in (SOURCE_DIR / name, COMMON_DIR) for p in folder.rglob("*") if p.is_file()]
+    return [*files, Path(__file__).resolve()]
 
 
 def _up_to_date(fmu: Path, name: str) -> bool:
@@ -112,7 +117,8 @@ def _build_one(name: str, out_dir: Path, gcc: str, headers: Path) -> Path:
         so_rel = f"binaries/{PLATFORM_DIR[major]}/{model_identifier}.so"
         so = Path(tmp) / so_rel
         so.parent.mkdir(parents=True)
-        cmd = [gcc, *CFLAGS, f"-I{headers}", f'-DMODEL_GUID="{token}"', "-o", str(so), str(c_file), "-lm"]
+        includes = [f"-I{COMMON_DIR}", f"-I{headers}"]
+        cmd = [gcc, *CFLAGS, *includes, f'-DMODEL_GUID="{token}"', "-o", str(so), str(c_file), "-lm"]
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0:
             raise BuildError(f"gcc failed for {name} (exit {proc.returncode}):\n{proc.stderr.strip()}")

@@ -1,43 +1,24 @@
 /*
  * FirstOrderLag -- FMI 2.0 co-simulation FMU (hand-written C, test fixture).
  *
- * Servo-valve / actuator lag   T * dy/dt = K * u - y,   y(t0) = y0.
- * Each fmi2DoStep holds u constant and applies the exact solution
- *     y <- K u + (y - K u) * exp(-h / T),
- * so any (variable) communication step size gives the closed-form result.
- * y is a state: it does not depend on u within a step (no direct feedthrough).
- *
- * Every fmi2 function of fmi2Functions.h is defined (fmpy binds them all at load time);
- * those this model does not support log and return fmi2Error.
- * MODEL_GUID is passed by tools/build_c_fmus.py from modelDescription.xml.
+ * Servo-valve / actuator lag   T * dy/dt = K * u - y,   y(t0) = y0,
+ * solved exactly over each fmi2DoStep (the model is common/first_order_lag.h, shared with the FMI 3.0
+ * FirstOrderLag3).  The FMI 2.0 API is common/fmi2_common.h; MODEL_GUID is passed by
+ * tools/build_c_fmus.py from modelDescription.xml.
  */
-#define _POSIX_C_SOURCE 200809L /* strdup */
-#include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
-#include "fmi2Functions.h"
-
-#ifndef MODEL_GUID
-#error "MODEL_GUID must be defined (tools/build_c_fmus.py passes the guid of modelDescription.xml)"
-#endif
-
-/* value references (= index into State.v) */
-enum { VR_U, VR_Y, VR_T, VR_K, VR_Y0, N_VARS };
-
-typedef enum { INSTANTIATED, INIT_MODE, STEP_MODE, TERMINATED } Phase;
+#define FMU_NAME "FirstOrderLag"
+#define CAN_GET_AND_SET_FMU_STATE 1
+#define STATE_MAGIC 0x464f4c32u /* "FOL2" */
 
 /* log categories, in the order of <LogCategories> */
 enum { LOG_EVENTS, LOG_ERROR, N_CATEGORIES };
 static const char *const CATEGORY[N_CATEGORIES] = {"logEvents", "logStatusError"};
-#define ALL_CATEGORIES ((1u << N_CATEGORIES) - 1u)
 
-#define STATE_MAGIC 0x464f4c32u /* "FOL2": guards fmi2DeSerializeFMUstate against foreign bytes */
+/* value references (= index into State.v): the lag variables of first_order_lag.h */
+enum { VR_U, VR_Y, VR_T, VR_K, VR_Y0, N_VARS };
 
-/* Everything an FMU state must capture; plain data, so it is serialized with memcpy. */
 typedef struct {
     uint32_t magic;
     uint32_t phase;
@@ -45,330 +26,31 @@ typedef struct {
     double v[N_VARS];
 } State;
 
-typedef struct {
-    State s;
-    char *name;
-    fmi2CallbackFunctions cb;
-    unsigned logMask; /* one bit per category; 0 = logging off */
-} Instance;
+#define FMU_LOG_INSTANTIATED(c) \
+    logEvent((c), "instantiated (T=%g s, K=%g, y0=%g N)", (c)->s.v[VR_T], (c)->s.v[VR_K], (c)->s.v[VR_Y0])
 
-/* ---- helpers ------------------------------------------------------------------------------ */
+#include "fmi2_common.h"
+#include "first_order_lag.h"
 
-static void vlog(const Instance *c, fmi2Status status, int cat, const char *fmt, va_list ap) {
-    char msg[512], esc[1024];
-    size_t j = 0;
-    if (!c || !c->cb.logger || !(c->logMask & (1u << cat))) return;
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    /* the logger treats its message as a printf format: escape '%' */
-    for (size_t i = 0; msg[i] && j + 2 < sizeof esc; i++) {
-        if (msg[i] == '%') esc[j++] = '%';
-        esc[j++] = msg[i];
-    }
-    esc[j] = '\0';
-    c->cb.logger(c->cb.componentEnvironment, c->name ? c->name : "FirstOrderLag", status, CATEGORY[cat], esc);
+static int initialized(const State *s) { return s->phase == STEP_MODE || s->phase == TERMINATED; }
+
+static void modelDefaults(State *s) { lagDefaults(s->v); }
+
+static int modelStateValid(const State *s) { return s->phase <= TERMINATED; }
+
+static double modelGetReal(const State *s, unsigned vr) { return lagGet(s->v, (int)vr, initialized(s)); }
+
+static fmi2Status modelCheckReal(Instance *c, unsigned vr, double value, const char *fn) {
+    return lagCheck(c, (int)vr, value, initialized(&c->s), fn);
 }
 
-__attribute__((format(printf, 3, 4))) static void logEvent(const Instance *c, int cat, const char *fmt, ...) {
-    va_list ap;
-    va_start(ap, fmt);
-    vlog(c, fmi2OK, cat, fmt, ap);
-    va_end(ap);
-}
-
-/* Log an error (category logStatusError) and return fmi2Error. */
-__attribute__((format(printf, 2, 3))) static fmi2Status fail(const Instance *c, const char *fmt, ...) {
-    va_list ap;
-    va_start(ap, fmt);
-    vlog(c, fmi2Error, LOG_ERROR, fmt, ap);
-    va_end(ap);
-    return fmi2Error;
-}
-
-/* fmi2Error unless the instance is in one of the phases of mask (bit per Phase). */
-#define REQUIRE(c, mask, fn)                                                          \
-    do {                                                                              \
-        if (!(c)) return fmi2Error;                                                   \
-        if (!((mask) & (1u << (c)->s.phase))) return fail((c), fn ": illegal call in phase %u", (c)->s.phase); \
-    } while (0)
-#define ANY ((1u << INSTANTIATED) | (1u << INIT_MODE) | (1u << STEP_MODE) | (1u << TERMINATED))
-#define BEFORE_STEP ((1u << INSTANTIATED) | (1u << INIT_MODE))
-
-static void setDefaults(State *s) {
-    memset(s, 0, sizeof *s);
-    s->magic = STATE_MAGIC;
-    s->phase = INSTANTIATED;
-    s->v[VR_T] = 0.02;
-    s->v[VR_K] = 1.0;
-}
-
-/* y is calculated: before the first step it equals y0 */
-static double output(const State *s) { return s->phase == STEP_MODE || s->phase == TERMINATED ? s->v[VR_Y] : s->v[VR_Y0]; }
-
-/* ---- common functions --------------------------------------------------------------------- */
-
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
-
-fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[]) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2SetDebugLogging");
-    if (nCategories == 0) {
-        c->logMask = loggingOn ? ALL_CATEGORIES : 0u;
-        return fmi2OK;
-    }
-    for (size_t i = 0; i < nCategories; i++) {
-        int k = 0;
-        while (k < N_CATEGORIES && strcmp(categories[i], CATEGORY[k]) != 0) k++;
-        if (k == N_CATEGORIES) return fail(c, "fmi2SetDebugLogging: unknown log category '%s'", categories[i]);
-        c->logMask = loggingOn ? c->logMask | (1u << k) : c->logMask & ~(1u << k);
-    }
+static fmi2Status modelExitInitialization(Instance *c) {
+    lagInitialize(c, c->s.v);
     return fmi2OK;
 }
 
-fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
-                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
-                              fmi2Boolean visible, fmi2Boolean loggingOn) {
-    Instance tmp = {.name = (char *)instanceName, .logMask = loggingOn ? ALL_CATEGORIES : 0u};
-    Instance *c;
-    (void)fmuResourceLocation; /* no resources */
-    (void)visible;
-    if (functions) tmp.cb = *functions;
-    if (fmuType != fmi2CoSimulation) {
-        fail(&tmp, "fmi2Instantiate: only co-simulation is supported");
-        return NULL;
-    }
-    if (!fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0) {
-        fail(&tmp, "fmi2Instantiate: GUID '%s' does not match '%s'", fmuGUID ? fmuGUID : "(null)", MODEL_GUID);
-        return NULL;
-    }
-    c = calloc(1, sizeof *c);
-    if (!c) return NULL;
-    *c = tmp;
-    c->name = strdup(instanceName ? instanceName : "FirstOrderLag");
-    if (!c->name) {
-        free(c);
-        return NULL;
-    }
-    setDefaults(&c->s);
-    logEvent(c, LOG_EVENTS, "instantiated (T=%g s, K=%g, y0=%g N)", c->s.v[VR_T], c->s.v[VR_K], c->s.v[VR_Y0]);
-    return c;
-}
-
-void fmi2FreeInstance(fmi2Component comp) {
-    Instance *c = comp;
-    if (!c) return;
-    free(c->name);
-    free(c);
-}
-
-fmi2Status fmi2SetupExperiment(fmi2Component comp, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
-    Instance *c = comp;
-    (void)toleranceDefined; /* the solution is exact: tolerance and stop time are not needed */
-    (void)tolerance;
-    (void)stopTimeDefined;
-    (void)stopTime;
-    REQUIRE(c, 1u << INSTANTIATED, "fmi2SetupExperiment");
-    c->s.time = startTime;
+static fmi2Status modelDoStep(Instance *c, double t, double h) {
+    (void)t;
+    lagStep(c->s.v, h);
     return fmi2OK;
 }
-
-fmi2Status fmi2EnterInitializationMode(fmi2Component comp) {
-    Instance *c = comp;
-    REQUIRE(c, 1u << INSTANTIATED, "fmi2EnterInitializationMode");
-    c->s.phase = INIT_MODE;
-    return fmi2OK;
-}
-
-fmi2Status fmi2ExitInitializationMode(fmi2Component comp) {
-    Instance *c = comp;
-    REQUIRE(c, 1u << INIT_MODE, "fmi2ExitInitializationMode");
-    c->s.v[VR_Y] = c->s.v[VR_Y0];
-    c->s.phase = STEP_MODE;
-    logEvent(c, LOG_EVENTS, "initialized at t=%g: y=%g N, T=%g s, K=%g", c->s.time, c->s.v[VR_Y], c->s.v[VR_T], c->s.v[VR_K]);
-    return fmi2OK;
-}
-
-fmi2Status fmi2Terminate(fmi2Component comp) {
-    Instance *c = comp;
-    REQUIRE(c, (1u << INIT_MODE) | (1u << STEP_MODE), "fmi2Terminate");
-    c->s.phase = TERMINATED;
-    logEvent(c, LOG_EVENTS, "terminated at t=%g", c->s.time);
-    return fmi2OK;
-}
-
-fmi2Status fmi2Reset(fmi2Component comp) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2Reset");
-    setDefaults(&c->s);
-    logEvent(c, LOG_EVENTS, "reset");
-    return fmi2OK;
-}
-
-/* ---- variable access ---------------------------------------------------------------------- */
-
-fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2GetReal");
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] >= N_VARS) return fail(c, "fmi2GetReal: unknown value reference %u", vr[i]);
-        value[i] = vr[i] == VR_Y ? output(&c->s) : c->s.v[vr[i]];
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    Instance *c = comp;
-    REQUIRE(c, BEFORE_STEP | (1u << STEP_MODE), "fmi2SetReal");
-    for (size_t i = 0; i < nvr; i++) {
-        switch (vr[i]) {
-        case VR_Y: return fail(c, "fmi2SetReal: y is an output and cannot be set");
-        case VR_T:
-            if (!(value[i] > 0.0) || !isfinite(value[i])) return fail(c, "fmi2SetReal: T must be finite and > 0 (got %g)", value[i]);
-            break;
-        case VR_Y0:
-            if (c->s.phase == STEP_MODE) return fail(c, "fmi2SetReal: y0 is fixed after initialization");
-            break;
-        case VR_U:
-        case VR_K: break;
-        default: return fail(c, "fmi2SetReal: unknown value reference %u", vr[i]);
-        }
-        c->s.v[vr[i]] = value[i];
-    }
-    return fmi2OK;
-}
-
-/* This model has no Integer, Boolean or String variables: only empty requests are valid. */
-#define NO_VARIABLES(FN, T)                                                              \
-    fmi2Status FN(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, T value[]) { \
-        (void)value;                                                                     \
-        if (!comp) return fmi2Error;                                                     \
-        return nvr == 0 ? fmi2OK : fail(comp, #FN ": unknown value reference %u", vr[0]); \
-    }
-NO_VARIABLES(fmi2GetInteger, fmi2Integer)
-NO_VARIABLES(fmi2GetBoolean, fmi2Boolean)
-NO_VARIABLES(fmi2GetString, fmi2String)
-NO_VARIABLES(fmi2SetInteger, const fmi2Integer)
-NO_VARIABLES(fmi2SetBoolean, const fmi2Boolean)
-NO_VARIABLES(fmi2SetString, const fmi2String)
-
-/* ---- FMU state ---------------------------------------------------------------------------- */
-
-fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2GetFMUstate");
-    if (!*FMUstate && !(*FMUstate = malloc(sizeof(State)))) return fail(c, "fmi2GetFMUstate: out of memory");
-    memcpy(*FMUstate, &c->s, sizeof(State));
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate FMUstate) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2SetFMUstate");
-    if (!FMUstate || ((State *)FMUstate)->magic != STATE_MAGIC) return fail(c, "fmi2SetFMUstate: invalid FMU state");
-    memcpy(&c->s, FMUstate, sizeof(State));
-    return fmi2OK;
-}
-
-fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate) {
-    if (!comp) return fmi2Error;
-    if (FMUstate) {
-        free(*FMUstate);
-        *FMUstate = NULL;
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component comp, fmi2FMUstate FMUstate, size_t *size) {
-    (void)FMUstate;
-    if (!comp) return fmi2Error;
-    *size = sizeof(State);
-    return fmi2OK;
-}
-
-fmi2Status fmi2SerializeFMUstate(fmi2Component comp, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2SerializeFMUstate");
-    if (!FMUstate || size < sizeof(State)) return fail(c, "fmi2SerializeFMUstate: invalid state or buffer too small");
-    memcpy(serializedState, FMUstate, sizeof(State));
-    return fmi2OK;
-}
-
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *FMUstate) {
-    Instance *c = comp;
-    State s;
-    REQUIRE(c, ANY, "fmi2DeSerializeFMUstate");
-    if (size != sizeof(State)) return fail(c, "fmi2DeSerializeFMUstate: expected %zu bytes, got %zu", sizeof(State), size);
-    memcpy(&s, serializedState, sizeof s);
-    if (s.magic != STATE_MAGIC || s.phase > TERMINATED) return fail(c, "fmi2DeSerializeFMUstate: not a FirstOrderLag state");
-    if (!*FMUstate && !(*FMUstate = malloc(sizeof(State)))) return fail(c, "fmi2DeSerializeFMUstate: out of memory");
-    memcpy(*FMUstate, &s, sizeof s);
-    return fmi2OK;
-}
-
-/* ---- co-simulation ------------------------------------------------------------------------ */
-
-fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
-                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    Instance *c = comp;
-    const double t = currentCommunicationPoint, h = communicationStepSize;
-    (void)noSetFMUStatePriorToCurrentPoint;
-    REQUIRE(c, 1u << STEP_MODE, "fmi2DoStep");
-    if (!(h > 0.0)) return fail(c, "fmi2DoStep: step size must be > 0 (got %g)", h);
-    if (fabs(t - c->s.time) > 1e-9 * fmax(1.0, fabs(t)))
-        return fail(c, "fmi2DoStep: communication point %.17g does not match the FMU time %.17g", t, c->s.time);
-    {
-        const double target = c->s.v[VR_K] * c->s.v[VR_U];
-        c->s.v[VR_Y] = target + (c->s.v[VR_Y] - target) * exp(-h / c->s.v[VR_T]);
-    }
-    c->s.time = t + h;
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetRealStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Real *value) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2GetRealStatus");
-    if (s != fmi2LastSuccessfulTime) return fail(c, "fmi2GetRealStatus: unsupported status kind %d", (int)s);
-    *value = c->s.time;
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetBooleanStatus(fmi2Component comp, const fmi2StatusKind s, fmi2Boolean *value) {
-    Instance *c = comp;
-    REQUIRE(c, ANY, "fmi2GetBooleanStatus");
-    if (s != fmi2Terminated) return fail(c, "fmi2GetBooleanStatus: unsupported status kind %d", (int)s);
-    *value = fmi2False; /* never asks the master to stop */
-    return fmi2OK;
-}
-
-/* ---- not supported: log and return fmi2Error ---------------------------------------------- */
-
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-parameter"
-#define UNSUPPORTED(FN, ...) \
-    fmi2Status FN(fmi2Component comp, __VA_ARGS__) { return comp ? fail(comp, #FN " is not supported") : fmi2Error; }
-
-UNSUPPORTED(fmi2GetDirectionalDerivative, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
-            const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[])
-/* co-simulation extras (canInterpolateInputs="false", maxOutputDerivativeOrder="0", synchronous doStep) */
-UNSUPPORTED(fmi2SetRealInputDerivatives, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], const fmi2Real value[])
-UNSUPPORTED(fmi2GetRealOutputDerivatives, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], fmi2Real value[])
-UNSUPPORTED(fmi2GetStatus, const fmi2StatusKind s, fmi2Status *value)
-UNSUPPORTED(fmi2GetIntegerStatus, const fmi2StatusKind s, fmi2Integer *value)
-UNSUPPORTED(fmi2GetStringStatus, const fmi2StatusKind s, fmi2String *value)
-fmi2Status fmi2CancelStep(fmi2Component comp) { return comp ? fail(comp, "fmi2CancelStep is not supported") : fmi2Error; }
-/* model exchange: this FMU is co-simulation only */
-UNSUPPORTED(fmi2NewDiscreteStates, fmi2EventInfo *eventInfo)
-UNSUPPORTED(fmi2CompletedIntegratorStep, fmi2Boolean noSetFMUStatePriorToCurrentPoint, fmi2Boolean *enterEventMode,
-            fmi2Boolean *terminateSimulation)
-UNSUPPORTED(fmi2SetTime, fmi2Real time)
-UNSUPPORTED(fmi2SetContinuousStates, const fmi2Real x[], size_t nx)
-UNSUPPORTED(fmi2GetDerivatives, fmi2Real derivatives[], size_t nx)
-UNSUPPORTED(fmi2GetEventIndicators, fmi2Real eventIndicators[], size_t ni)
-UNSUPPORTED(fmi2GetContinuousStates, fmi2Real x[], size_t nx)
-UNSUPPORTED(fmi2GetNominalsOfContinuousStates, fmi2Real x_nominal[], size_t nx)
-fmi2Status fmi2EnterEventMode(fmi2Component comp) { return comp ? fail(comp, "fmi2EnterEventMode is not supported") : fmi2Error; }
-fmi2Status fmi2EnterContinuousTimeMode(fmi2Component comp) {
-    return comp ? fail(comp, "fmi2EnterContinuousTimeMode is not supported") : fmi2Error;
-}
-#pragma GCC diagnostic pop

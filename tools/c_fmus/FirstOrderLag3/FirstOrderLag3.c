@@ -2,44 +2,37 @@
  * FirstOrderLag3 -- FMI 3.0 co-simulation FMU (hand-written C, test fixture).
  *
  * Same model as FirstOrderLag (FMI 2.0):  T * dy/dt = K * u - y,  y(t0) = y0,
- * solved exactly over each fmi3DoStep with u held:  y <- K u + (y - K u) * exp(-h / T).
+ * solved exactly over each fmi3DoStep with u held:  y <- K u + (y - K u) * exp(-h / T)
+ * (common/first_order_lag.h).  This file is the FMI 3.0 API, on the helpers it shares with the
+ * FMI 2.0 FMUs (common/fmu_common.h).
  *
  * fmpy binds every fmi3 function (model exchange and scheduled execution included) for any
  * FMI 3 interface type, so all functions of fmi3Functions.h are defined; unsupported ones log
  * and return fmi3Error.  MODEL_GUID (the instantiationToken) is passed by tools/build_c_fmus.py.
  */
-#define _POSIX_C_SOURCE 200809L /* strdup */
-#include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
 #include "fmi3Functions.h"
 
-#ifndef MODEL_GUID
-#error "MODEL_GUID must be defined (tools/build_c_fmus.py passes the instantiationToken of modelDescription.xml)"
-#endif
-
-/* value references (= index into State.v; v[VR_TIME] is unused, time lives in State.time) */
-enum { VR_TIME, VR_U, VR_Y, VR_T, VR_K, VR_Y0, N_VARS };
-
-typedef enum { INSTANTIATED, INIT_MODE, EVENT_MODE, STEP_MODE, TERMINATED } Phase;
+#define FMU_NAME "FirstOrderLag3"
+#define CAN_GET_AND_SET_FMU_STATE 1
+#define STATE_MAGIC 0x464f4c33u /* "FOL3" */
 
 enum { LOG_EVENTS, LOG_ERROR, N_CATEGORIES };
 static const char *const CATEGORY[N_CATEGORIES] = {"logEvents", "logStatusError"};
-#define ALL_CATEGORIES ((1u << N_CATEGORIES) - 1u)
 
-#define STATE_MAGIC 0x464f4c33u /* "FOL3" */
+/* value references (= index into State.v; v[VR_TIME] is unused, time lives in State.time),
+   then the lag variables of first_order_lag.h */
+enum { VR_TIME, VR_U, VR_Y, VR_T, VR_K, VR_Y0, N_VARS };
 
-/* Everything an FMU state must capture; plain data, so it is serialized with memcpy. */
 typedef struct {
     uint32_t magic;
     uint32_t phase;
     double time;
     double v[N_VARS];
 } State;
+
+typedef enum { INSTANTIATED, INIT_MODE, EVENT_MODE, STEP_MODE, TERMINATED } Phase;
 
 typedef struct {
     State s;
@@ -50,7 +43,15 @@ typedef struct {
     unsigned logMask; /* one bit per category; 0 = logging off */
 } Instance;
 
-/* ---- helpers ------------------------------------------------------------------------------ */
+typedef fmi3Status Status;
+#define STATUS_OK fmi3OK
+#define STATUS_ERROR fmi3Error
+#define STATUS_FATAL fmi3Fatal
+#define ANY (BIT(INSTANTIATED) | BIT(INIT_MODE) | BIT(EVENT_MODE) | BIT(STEP_MODE) | BIT(TERMINATED))
+#define FATAL_PHASES 0u
+
+#include "fmu_common.h"
+#include "first_order_lag.h"
 
 static void vlog(const Instance *c, fmi3Status status, int cat, const char *fmt, va_list ap) {
     char msg[512];
@@ -59,59 +60,32 @@ static void vlog(const Instance *c, fmi3Status status, int cat, const char *fmt,
     c->logMessage(c->env, status, CATEGORY[cat], msg); /* FMI 3: a plain message, not a format */
 }
 
-__attribute__((format(printf, 2, 3))) static void logEvent(const Instance *c, const char *fmt, ...) {
-    va_list ap;
-    va_start(ap, fmt);
-    vlog(c, fmi3OK, LOG_EVENTS, fmt, ap);
-    va_end(ap);
-}
-
-/* Log an error (category logStatusError) and return fmi3Error. */
-__attribute__((format(printf, 2, 3))) static fmi3Status fail(const Instance *c, const char *fmt, ...) {
-    va_list ap;
-    va_start(ap, fmt);
-    vlog(c, fmi3Error, LOG_ERROR, fmt, ap);
-    va_end(ap);
-    return fmi3Error;
-}
-
-#define BIT(p) (1u << (p))
-#define ANY (BIT(INSTANTIATED) | BIT(INIT_MODE) | BIT(EVENT_MODE) | BIT(STEP_MODE) | BIT(TERMINATED))
-/* fmi3Error unless the instance is in one of the phases of mask */
-#define REQUIRE(c, mask, fn)                                                                                 \
-    do {                                                                                                     \
-        if (!(c)) return fmi3Error;                                                                          \
-        if (!((mask) & BIT((c)->s.phase))) return fail((c), fn ": illegal call in phase %u", (c)->s.phase); \
-    } while (0)
-
-static void setDefaults(State *s) {
-    memset(s, 0, sizeof *s);
-    s->magic = STATE_MAGIC;
-    s->phase = INSTANTIATED;
-    s->v[VR_T] = 0.02;
-    s->v[VR_K] = 1.0;
-}
+/* ---- the model ---------------------------------------------------------------------------- */
 
 static int initialized(const State *s) { return s->phase >= EVENT_MODE; }
+
+/* the lag variables of first_order_lag.h: State.v after v[VR_TIME] */
+static double *lag(State *s) { return s->v + VR_U; }
+
+static void modelDefaults(State *s) { lagDefaults(lag(s)); }
+
+static int modelStateValid(const State *s) { return s->phase <= TERMINATED; }
+
+static double modelGetReal(const State *s, unsigned vr) {
+    return vr == VR_TIME ? s->time : lagGet(s->v + VR_U, (int)vr - VR_U, initialized(s));
+}
+
+static fmi3Status modelCheckReal(Instance *c, unsigned vr, double value, const char *fn) {
+    if (vr == VR_TIME) return fail(c, "%s: time cannot be set", fn);
+    return lagCheck(c, (int)vr - VR_U, value, initialized(&c->s), fn);
+}
 
 /* ---- common functions --------------------------------------------------------------------- */
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance inst, fmi3Boolean loggingOn, size_t nCategories, const fmi3String categories[]) {
-    Instance *c = inst;
-    REQUIRE(c, ANY, "fmi3SetDebugLogging");
-    if (nCategories == 0) {
-        c->logMask = loggingOn ? ALL_CATEGORIES : 0u;
-        return fmi3OK;
-    }
-    for (size_t i = 0; i < nCategories; i++) {
-        int k = 0;
-        while (k < N_CATEGORIES && strcmp(categories[i], CATEGORY[k]) != 0) k++;
-        if (k == N_CATEGORIES) return fail(c, "fmi3SetDebugLogging: unknown log category '%s'", categories[i]);
-        c->logMask = loggingOn ? c->logMask | (1u << k) : c->logMask & ~(1u << k);
-    }
-    return fmi3OK;
+    return setDebugLogging(inst, loggingOn, nCategories, categories, "fmi3SetDebugLogging");
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
@@ -119,8 +93,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3Boolean earlyReturnAllowed, const fmi3ValueReference requiredIntermediateVariables[],
                                          size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
                                          fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate) {
-    Instance tmp = {.env = instanceEnvironment, .logMessage = logMessage, .eventModeUsed = eventModeUsed,
-                    .logMask = loggingOn ? ALL_CATEGORIES : 0u};
+    Instance proto = {.env = instanceEnvironment, .logMessage = logMessage, .eventModeUsed = eventModeUsed,
+                      .logMask = loggingOn ? ALL_CATEGORIES : 0u};
     Instance *c;
     (void)resourcePath; /* no resources */
     (void)visible;
@@ -128,34 +102,32 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     (void)requiredIntermediateVariables;
     (void)intermediateUpdate;
     if (nRequiredIntermediateVariables > 0) {
-        fail(&tmp, "fmi3InstantiateCoSimulation: intermediate variables are not supported");
+        fail(&proto, "fmi3InstantiateCoSimulation: intermediate variables are not supported");
         return NULL;
     }
-    if (!instantiationToken || strcmp(instantiationToken, MODEL_GUID) != 0) {
-        fail(&tmp, "fmi3InstantiateCoSimulation: instantiationToken '%s' does not match '%s'",
+    if (wrongToken(instantiationToken)) {
+        fail(&proto, "fmi3InstantiateCoSimulation: instantiationToken '%s' does not match '%s'",
              instantiationToken ? instantiationToken : "(null)", MODEL_GUID);
         return NULL;
     }
-    c = calloc(1, sizeof *c);
-    if (!c) return NULL;
-    *c = tmp;
-    c->name = strdup(instanceName ? instanceName : "FirstOrderLag3");
-    if (!c->name) {
-        free(c);
-        return NULL;
-    }
-    setDefaults(&c->s);
-    logEvent(c, "%s instantiated (T=%g s, K=%g, y0=%g N)", c->name, c->s.v[VR_T], c->s.v[VR_K], c->s.v[VR_Y0]);
+    c = newInstance(&proto, instanceName);
+    if (c) logEvent(c, "%s instantiated (T=%g s, K=%g, y0=%g N)", c->name, c->s.v[VR_T], c->s.v[VR_K], c->s.v[VR_Y0]);
     return c;
+}
+
+/* Only co-simulation: the other interface types log through the callback and return NULL. */
+static fmi3Instance notCoSimulation(fmi3InstanceEnvironment env, fmi3LogMessageCallback logMessage, fmi3Boolean loggingOn,
+                                    const char *fn) {
+    const Instance proto = {.env = env, .logMessage = logMessage, .logMask = loggingOn ? ALL_CATEGORIES : 0u};
+    fail(&proto, "%s: only co-simulation is supported", fn);
+    return NULL;
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
                                           fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    Instance tmp = {.env = instanceEnvironment, .logMessage = logMessage, .logMask = loggingOn ? ALL_CATEGORIES : 0u};
     (void)instanceName, (void)instantiationToken, (void)resourcePath, (void)visible;
-    fail(&tmp, "fmi3InstantiateModelExchange: only co-simulation is supported");
-    return NULL;
+    return notCoSimulation(instanceEnvironment, logMessage, loggingOn, "fmi3InstantiateModelExchange");
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
@@ -163,19 +135,12 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
                                                fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
                                                fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
                                                fmi3UnlockPreemptionCallback unlockPreemption) {
-    Instance tmp = {.env = instanceEnvironment, .logMessage = logMessage, .logMask = loggingOn ? ALL_CATEGORIES : 0u};
     (void)instanceName, (void)instantiationToken, (void)resourcePath, (void)visible;
     (void)clockUpdate, (void)lockPreemption, (void)unlockPreemption;
-    fail(&tmp, "fmi3InstantiateScheduledExecution: only co-simulation is supported");
-    return NULL;
+    return notCoSimulation(instanceEnvironment, logMessage, loggingOn, "fmi3InstantiateScheduledExecution");
 }
 
-void fmi3FreeInstance(fmi3Instance inst) {
-    Instance *c = inst;
-    if (!c) return;
-    free(c->name);
-    free(c);
-}
+void fmi3FreeInstance(fmi3Instance inst) { freeInstance(inst); }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance inst, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
@@ -190,9 +155,8 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance inst, fmi3Boolean toleranceD
 fmi3Status fmi3ExitInitializationMode(fmi3Instance inst) {
     Instance *c = inst;
     REQUIRE(c, BIT(INIT_MODE), "fmi3ExitInitializationMode");
-    c->s.v[VR_Y] = c->s.v[VR_Y0];
     c->s.phase = c->eventModeUsed ? EVENT_MODE : STEP_MODE;
-    logEvent(c, "initialized at t=%g: y=%g N, T=%g s, K=%g", c->s.time, c->s.v[VR_Y], c->s.v[VR_T], c->s.v[VR_K]);
+    lagInitialize(c, lag(&c->s));
     return fmi3OK;
 }
 
@@ -216,73 +180,30 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance inst, fmi3Boolean *discreteStat
     return fmi3OK;
 }
 
-fmi3Status fmi3EnterStepMode(fmi3Instance inst) {
-    Instance *c = inst;
-    REQUIRE(c, BIT(EVENT_MODE), "fmi3EnterStepMode");
-    c->s.phase = STEP_MODE;
-    return fmi3OK;
-}
+fmi3Status fmi3EnterStepMode(fmi3Instance inst) { return enterPhase(inst, BIT(EVENT_MODE), STEP_MODE, "fmi3EnterStepMode"); }
 
 fmi3Status fmi3Terminate(fmi3Instance inst) {
-    Instance *c = inst;
-    REQUIRE(c, BIT(INIT_MODE) | BIT(EVENT_MODE) | BIT(STEP_MODE), "fmi3Terminate");
-    c->s.phase = TERMINATED;
-    logEvent(c, "terminated at t=%g", c->s.time);
-    return fmi3OK;
+    return terminateInstance(inst, BIT(INIT_MODE) | BIT(EVENT_MODE) | BIT(STEP_MODE), "fmi3Terminate");
 }
 
-fmi3Status fmi3Reset(fmi3Instance inst) {
-    Instance *c = inst;
-    REQUIRE(c, ANY, "fmi3Reset");
-    setDefaults(&c->s);
-    logEvent(c, "reset");
-    return fmi3OK;
-}
+fmi3Status fmi3Reset(fmi3Instance inst) { return resetInstance(inst, "fmi3Reset"); }
 
 /* ---- variable access ---------------------------------------------------------------------- */
 
 fmi3Status fmi3GetFloat64(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[], size_t nValues) {
-    Instance *c = inst;
-    REQUIRE(c, ANY, "fmi3GetFloat64");
-    if (nValues != nvr) return fail(c, "fmi3GetFloat64: nValues (%zu) != nValueReferences (%zu)", nValues, nvr);
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] >= N_VARS) return fail(c, "fmi3GetFloat64: unknown value reference %u", vr[i]);
-        if (vr[i] == VR_TIME) values[i] = c->s.time;
-        else if (vr[i] == VR_Y) values[i] = initialized(&c->s) ? c->s.v[VR_Y] : c->s.v[VR_Y0]; /* y(start) = y0 */
-        else values[i] = c->s.v[vr[i]];
-    }
-    return fmi3OK;
+    return getReals(inst, vr, nvr, values, nValues, "fmi3GetFloat64");
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 values[], size_t nValues) {
-    Instance *c = inst;
-    REQUIRE(c, BIT(INSTANTIATED) | BIT(INIT_MODE) | BIT(EVENT_MODE) | BIT(STEP_MODE), "fmi3SetFloat64");
-    if (nValues != nvr) return fail(c, "fmi3SetFloat64: nValues (%zu) != nValueReferences (%zu)", nValues, nvr);
-    for (size_t i = 0; i < nvr; i++) {
-        switch (vr[i]) {
-        case VR_TIME: return fail(c, "fmi3SetFloat64: time cannot be set");
-        case VR_Y: return fail(c, "fmi3SetFloat64: y is an output and cannot be set");
-        case VR_T:
-            if (!(values[i] > 0.0) || !isfinite(values[i])) return fail(c, "fmi3SetFloat64: T must be finite and > 0 (got %g)", values[i]);
-            break;
-        case VR_Y0:
-            if (initialized(&c->s)) return fail(c, "fmi3SetFloat64: y0 is fixed after initialization");
-            break;
-        case VR_U:
-        case VR_K: break;
-        default: return fail(c, "fmi3SetFloat64: unknown value reference %u", vr[i]);
-        }
-        c->s.v[vr[i]] = values[i];
-    }
-    return fmi3OK;
+    const unsigned phases = BIT(INSTANTIATED) | BIT(INIT_MODE) | BIT(EVENT_MODE) | BIT(STEP_MODE);
+    return setReals(inst, phases, vr, nvr, values, nValues, "fmi3SetFloat64");
 }
 
 /* Types this model has no variables of: only empty requests are valid. */
-#define NO_VARIABLES(FN, T)                                                                                       \
-    fmi3Status FN(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, T values[], size_t nValues) {     \
-        (void)values, (void)nValues;                                                                              \
-        if (!inst) return fmi3Error;                                                                              \
-        return nvr == 0 ? fmi3OK : fail(inst, #FN ": unknown value reference %u", vr[0]);                         \
+#define NO_VARIABLES(FN, T)                                                                                   \
+    fmi3Status FN(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, T values[], size_t nValues) { \
+        (void)values, (void)nValues;                                                                          \
+        return noVariables(inst, vr, nvr, #FN);                                                               \
     }
 NO_VARIABLES(fmi3GetFloat32, fmi3Float32)
 NO_VARIABLES(fmi3GetInt8, fmi3Int8)
@@ -310,82 +231,29 @@ NO_VARIABLES(fmi3SetString, const fmi3String)
 fmi3Status fmi3GetBinary(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, size_t valueSizes[],
                          fmi3Binary values[], size_t nValues) {
     (void)valueSizes, (void)values, (void)nValues;
-    if (!inst) return fmi3Error;
-    return nvr == 0 ? fmi3OK : fail(inst, "fmi3GetBinary: unknown value reference %u", vr[0]);
+    return noVariables(inst, vr, nvr, "fmi3GetBinary");
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, const size_t valueSizes[],
                          const fmi3Binary values[], size_t nValues) {
     (void)valueSizes, (void)values, (void)nValues;
-    if (!inst) return fmi3Error;
-    return nvr == 0 ? fmi3OK : fail(inst, "fmi3SetBinary: unknown value reference %u", vr[0]);
+    return noVariables(inst, vr, nvr, "fmi3SetBinary");
 }
 
 fmi3Status fmi3GetClock(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[]) {
     (void)values;
-    if (!inst) return fmi3Error;
-    return nvr == 0 ? fmi3OK : fail(inst, "fmi3GetClock: unknown value reference %u", vr[0]);
+    return noVariables(inst, vr, nvr, "fmi3GetClock");
 }
 
 fmi3Status fmi3SetClock(fmi3Instance inst, const fmi3ValueReference vr[], size_t nvr, const fmi3Clock values[]) {
     (void)values;
-    if (!inst) return fmi3Error;
-    return nvr == 0 ? fmi3OK : fail(inst, "fmi3SetClock: unknown value reference %u", vr[0]);
+    return noVariables(inst, vr, nvr, "fmi3SetClock");
 }
 
 /* ---- FMU state ---------------------------------------------------------------------------- */
 
-fmi3Status fmi3GetFMUState(fmi3Instance inst, fmi3FMUState *FMUState) {
-    Instance *c = inst;
-    REQUIRE(c, ANY, "fmi3GetFMUState");
-    if (!*FMUState && !(*FMUState = malloc(sizeof(State)))) return fail(c, "fmi3GetFMUState: out of memory");
-    memcpy(*FMUState, &c->s, sizeof(State));
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetFMUState(fmi3Instance inst, fmi3FMUState FMUState) {
-    Instance *c = inst;
-    REQUIRE(c, ANY, "fmi3SetFMUState");
-    if (!FMUState || ((State *)FMUState)->magic != STATE_MAGIC) return fail(c, "fmi3SetFMUState: invalid FMU state");
-    memcpy(&c->s, FMUState, sizeof(State));
-    return fmi3OK;
-}
-
-fmi3Status fmi3FreeFMUState(fmi3Instance inst, fmi3FMUState *FMUState) {
-    if (!inst) return fmi3Error;
-    if (FMUState) {
-        free(*FMUState);
-        *FMUState = NULL;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3SerializedFMUStateSize(fmi3Instance inst, fmi3FMUState FMUState, size_t *size) {
-    (void)FMUState;
-    if (!inst) return fmi3Error;
-    *size = sizeof(State);
-    return fmi3OK;
-}
-
-fmi3Status fmi3SerializeFMUState(fmi3Instance inst, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size) {
-    Instance *c = inst;
-    REQUIRE(c, ANY, "fmi3SerializeFMUState");
-    if (!FMUState || size < sizeof(State)) return fail(c, "fmi3SerializeFMUState: invalid state or buffer too small");
-    memcpy(serializedState, FMUState, sizeof(State));
-    return fmi3OK;
-}
-
-fmi3Status fmi3DeserializeFMUState(fmi3Instance inst, const fmi3Byte serializedState[], size_t size, fmi3FMUState *FMUState) {
-    Instance *c = inst;
-    State s;
-    REQUIRE(c, ANY, "fmi3DeserializeFMUState");
-    if (size != sizeof(State)) return fail(c, "fmi3DeserializeFMUState: expected %zu bytes, got %zu", sizeof(State), size);
-    memcpy(&s, serializedState, sizeof s);
-    if (s.magic != STATE_MAGIC || s.phase > TERMINATED) return fail(c, "fmi3DeserializeFMUState: not a FirstOrderLag3 state");
-    if (!*FMUState && !(*FMUState = malloc(sizeof(State)))) return fail(c, "fmi3DeserializeFMUState: out of memory");
-    memcpy(*FMUState, &s, sizeof s);
-    return fmi3OK;
-}
+FMU_STATE_FUNCTIONS(fmi3Byte, ANY, fmi3GetFMUState, fmi3SetFMUState, fmi3FreeFMUState, fmi3SerializedFMUStateSize,
+                    fmi3SerializeFMUState, fmi3DeserializeFMUState)
 
 /* ---- co-simulation ------------------------------------------------------------------------ */
 
@@ -394,15 +262,10 @@ fmi3Status fmi3DoStep(fmi3Instance inst, fmi3Float64 currentCommunicationPoint, 
                       fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
     Instance *c = inst;
     const double t = currentCommunicationPoint, h = communicationStepSize;
+    const fmi3Status status = checkStep(c, t, h, "fmi3DoStep");
     (void)noSetFMUStatePriorToCurrentPoint;
-    REQUIRE(c, BIT(STEP_MODE), "fmi3DoStep");
-    if (!(h > 0.0)) return fail(c, "fmi3DoStep: step size must be > 0 (got %g)", h);
-    if (fabs(t - c->s.time) > 1e-9 * fmax(1.0, fabs(t)))
-        return fail(c, "fmi3DoStep: communication point %.17g does not match the FMU time %.17g", t, c->s.time);
-    {
-        const double target = c->s.v[VR_K] * c->s.v[VR_U];
-        c->s.v[VR_Y] = target + (c->s.v[VR_Y] - target) * exp(-h / c->s.v[VR_T]);
-    }
+    if (status != fmi3OK) return status;
+    lagStep(lag(&c->s), h);
     c->s.time = t + h;
     *eventHandlingNeeded = *terminateSimulation = *earlyReturn = fmi3False;
     *lastSuccessfulTime = c->s.time;
@@ -413,11 +276,6 @@ fmi3Status fmi3DoStep(fmi3Instance inst, fmi3Float64 currentCommunicationPoint, 
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
-#define UNSUPPORTED(FN, ...) \
-    fmi3Status FN(fmi3Instance inst, __VA_ARGS__) { return inst ? fail(inst, #FN " is not supported") : fmi3Error; }
-#define UNSUPPORTED0(FN) \
-    fmi3Status FN(fmi3Instance inst) { return inst ? fail(inst, #FN " is not supported") : fmi3Error; }
-
 UNSUPPORTED(fmi3GetNumberOfVariableDependencies, fmi3ValueReference valueReference, size_t *nDependencies)
 UNSUPPORTED(fmi3GetVariableDependencies, fmi3ValueReference dependent, size_t elementIndicesOfDependent[],
             fmi3ValueReference independents[], size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[],
