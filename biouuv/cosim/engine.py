@@ -590,9 +590,9 @@ class Simulation:
                 )
         # non-Real recorded outputs are read through the slow path each recording
         self.slow_records = [
-            (self.slots[text], self.nodes[text.split(".", 1)[0]], self._record_var(text))
+            (self.slots[text], self.nodes[text.split(".", 1)[0]], var)
             for text in self.record_names
-            if self._record_var(text).type != "Real" and self._record_var(text).causality == "output"
+            if (var := self._record_var(text)).type != "Real" and var.causality == "output"
         ]
 
     def _record_var(self, text: str) -> VariableInfo:
