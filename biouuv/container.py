@@ -98,14 +98,12 @@ def export_fmu(
 ) -> ContainerExport:
     """Write ``scenario`` as the container FMU ``out`` (see the module docstring)."""
     from biouuv.cosim.engine import RunOptions, Simulation
+    from biouuv.ssp import warning_collector
 
     out = Path(out)
     warnings: list[str] = []
 
-    def note(message: str) -> None:
-        warnings.append(message)
-        if warn is not None:
-            warn(message)
+    note = warning_collector(warnings, warn)
 
     sim = Simulation(scenario, options or RunOptions(plot=False, progress=False))
     sim.prepare()

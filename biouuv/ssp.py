@@ -203,10 +203,7 @@ def export_ssp(scenario: Scenario, out: Path | str, options: Any = None, warn: W
     out = Path(out)
     warnings: list[str] = []
 
-    def note(message: str) -> None:
-        warnings.append(message)
-        if warn is not None:
-            warn(message)
+    note = warning_collector(warnings, warn)
 
     options = options or RunOptions(plot=False, progress=False)
     sim = Simulation(scenario, options)
@@ -970,6 +967,17 @@ def _line_for(key: str, where: _Where) -> int:
 
 
 # ==== helpers for other tools ===============================================================================
+def warning_collector(warnings: list[str], warn: Any = None) -> Any:
+    """``note(message)``: append to ``warnings`` and pass it on to ``warn`` (if given) as well."""
+
+    def note(message: str) -> None:
+        warnings.append(message)
+        if warn is not None:
+            warn(message)
+
+    return note
+
+
 def warn_stderr(message: str) -> None:
     """Print a warning for people (the ``warn`` callback of the command line)."""
     import sys
