@@ -112,7 +112,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from biouuv.cosim.engine import RunOptions, Simulation
+    from biouuv.cosim.engine import RunOptions, bind_scenario, run_bound
     from biouuv.scenario import load_scenario
     from biouuv.ssp import is_ssp, load_ssp, warn_stderr
 
@@ -130,12 +130,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         progress=False if args.no_progress else None,
         build=not args.no_build,
     )
-    sim = Simulation(scenario, options)
-    plan = sim.prepare()
+    system = bind_scenario(scenario, options)
     if args.plan:
-        _out(plan.describe(sim.base_step))
+        system.close()
+        _out(system.plan.describe(system.experiment.step))
         return 0
-    result = sim.run()
+    result = run_bound(system, options)
     summary = result.summary
     out = result.out_dir
     timing = summary["timing"]
@@ -185,7 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fmu-dir", help="folder of named FMUs (default: the project's fmus/)")
     p.add_argument("--stop-time", type=float)
     p.add_argument("--step", type=float, help="base communication step [s]")
-    p.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"))
+    add_algorithm_option(p)
     p.add_argument("--set", action="append", default=[], metavar="INSTANCE.VAR=VALUE", help="override a value")
     p.add_argument("--no-plot", action="store_true")
     p.add_argument("--no-progress", action="store_true")
@@ -197,6 +197,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     register(sub)  # export-ssp, export-fmu, sweep
     return parser
+
+
+def add_algorithm_option(parser: argparse.ArgumentParser, help: str = "coupling algorithm") -> None:
+    """``--algorithm``, with the choices of the registry (:mod:`biouuv.cosim.algorithms`)."""
+    from biouuv.cosim.algorithms import ALGORITHMS, algorithm_names
+
+    lines = "; ".join(f"{name}: {ALGORITHMS[name].summary}" for name in algorithm_names())
+    parser.add_argument("--algorithm", choices=algorithm_names(), help=f"{help} ({lines})")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

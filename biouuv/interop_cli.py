@@ -60,7 +60,7 @@ def _cmd_export_fmu(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from biouuv.cli import UsageError
-    from biouuv.cosim.engine import Simulation
+    from biouuv.cosim.engine import bind_scenario
     from biouuv.ssp import load_any
     from biouuv.sweep import SweepError, grid_runs, monte_carlo_runs, parse_param, run_sweep
 
@@ -80,21 +80,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--workers must be at least 1, found {args.workers}")
     # check the scenario and the swept names once, before launching anything
     scenario = load_any(args.scenario, args.set, warn=_warn)
-    sim = Simulation(scenario, _options(args))
-    sim.prepare()
-    try:
-        for p in params:
-            inst, var_name = p.target.split(".", 1)
-            desc = sim.descriptions.get(inst)
-            var = None if desc is None else desc.variables.get(var_name)
-            if var is None or not (var.causality == "parameter" or var_name in scenario.components[inst].start):
-                raise UsageError(
-                    f"--param {p.target}: not a parameter of the scenario's components (nor an input the scenario "
-                    "gives a start value)"
-                )
-    finally:
-        for desc in {id(d): d for d in sim.descriptions.values()}.values():
-            desc.close()
+    system = bind_scenario(scenario, _options(args))
+    system.close()
+    for p in params:
+        inst, var_name = p.target.split(".", 1)
+        desc = system.descriptions.get(inst)
+        var = None if desc is None else desc.variables.get(var_name)
+        if var is None or not (var.causality == "parameter" or var_name in scenario.components[inst].start):
+            raise UsageError(
+                f"--param {p.target}: not a parameter of the scenario's components (nor an input the scenario "
+                "gives a start value)"
+            )
     extra: list[str] = [f"--set={text}" for text in args.set]
     for flag, value in (
         ("--stop-time", args.stop_time),
@@ -139,10 +135,12 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 def register(subparsers: Any) -> None:
     """Add ``export-ssp``, ``export-fmu`` and ``sweep`` to ``biouuv``'s subcommands."""
+    from biouuv.cli import add_algorithm_option
+
     p = subparsers.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive (.ssp)")
     _common(p)
     p.add_argument("-o", "--output", required=True, metavar="FILE.ssp")
-    p.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"), help="recorded in the biouuv annotation")
+    add_algorithm_option(p, "recorded in the biouuv annotation")
     p.set_defaults(func=_cmd_export_ssp)
 
     p = subparsers.add_parser("export-fmu", help="write a whole scenario as one container FMU (FMI 2.0 CS)")
@@ -166,7 +164,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler of your cluster (default: a local one)")
     p.add_argument("--workers", type=int, default=2, help="local cluster: worker processes (default 2)")
     p.add_argument("--out", help="output folder (default: results/sweep_<scenario name>/)")
-    p.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"))
+    add_algorithm_option(p)
     p.add_argument("--timeout", type=float, help="seconds after which a run is killed and marked failed")
     p.add_argument("--no-plot", action="store_true")
     p.add_argument("--no-progress", action="store_true")

@@ -3,12 +3,14 @@
 A scenario names its components (an FMU name from ``fmus/`` or a path to any ``.fmu``), their parameters,
 the connections, the experiment, timed events, what to record, checks (pass/fail assertions on recorded
 signals) and optional plots. The format is documented in the README; :data:`TOP_LEVEL_KEYS` and the
-``_KEYS`` tables below are its schema.
+``_KEYS`` tables below are its schema; the algorithm names come from the registry of
+:mod:`biouuv.cosim.algorithms`, the check metrics (one key each, and the keys each needs) from that of
+:mod:`biouuv.checks`.
 
 This module checks everything that can be checked without opening an FMU (syntax, keys, types, values,
 references between sections). What needs the FMUs' model descriptions (unknown variables, units,
-causality) is checked by :mod:`biouuv.cosim.engine`, which reports through the same
-:class:`ScenarioError` with the line of the offending entry.
+causality) is checked when the scenario is bound to them (:mod:`biouuv.cosim.binding`), which reports
+through the same :class:`ScenarioError` with the line of the offending entry.
 
 YAML is loaded with a safe loader: no object construction, nothing in a scenario is ever executed.
 """
@@ -25,7 +27,6 @@ from typing import Any
 
 import yaml
 
-ALGORITHMS = ("gauss-seidel", "jacobi")
 MAX_STEPS = 1e10  # base steps in one run
 TOP_LEVEL_KEYS = {
     "name": "str",
@@ -61,21 +62,7 @@ COMPONENT_KEYS = {
 MAX_RETRY_HALVINGS = 30
 CONNECTION_KEYS = {"from": "str", "to": "str"}
 EVENT_KEYS = {"time": "number", "set": "map", "bias": "map", "description": "str"}
-#: Check metrics: key → what it limits. Exactly one per check.
-CHECK_METRICS = {
-    "max_abs_error": "max |signal − reference| ≤ limit",
-    "mean_abs_error": "mean |signal − reference| ≤ limit",
-    "rms_error": "root-mean-square of (signal − reference) ≤ limit",
-    "max_abs": "max |signal| ≤ limit",
-    "mean_abs": "mean |signal| ≤ limit",
-    "final": "|signal(end) − final| ≤ tolerance",
-    "min": "min(signal) ≥ limit",
-    "max": "max(signal) ≤ limit",
-    "mean_between": "lo ≤ mean(signal) ≤ hi",
-    "ratio_between": "lo ≤ mean(signal) / mean(denominator) ≤ hi",
-    "overshoot": "step response overshoot past `reference`, relative to the step size, ≤ limit",
-    "settling_time": "time after which |signal − reference| stays within `tolerance` ≤ limit",
-}
+#: keys every check may have; each metric adds its own key (the limit) from :data:`biouuv.checks.METRICS`
 CHECK_KEYS = {
     "name": "str",
     "signal": "str",
@@ -87,7 +74,6 @@ CHECK_KEYS = {
     "initial": "number",
     "required": "bool",
     "description": "str",
-    **{k: ("pair" if k.endswith("_between") else "number") for k in CHECK_METRICS},
 }
 PLOT_KEYS = {"title": "str", "signals": "list", "ylabel": "str", "file": "str", "scale": "number"}
 _INSTANCE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -330,6 +316,19 @@ class _Reader:
 
     def __init__(self, file: Path):
         self.file = file
+        self.components: dict[str, ComponentSpec] = {}  # once read: signal() checks instance names
+
+    def signal(self, text: Any, line: int | None, key: str) -> SignalRef:
+        """``instance.variable`` of a component of the scenario, or a ScenarioError."""
+        ref = parse_signal(text, self.file, line, key)
+        if ref.instance not in self.components:
+            raise ScenarioError(
+                f"unknown component '{ref.instance}' in '{text}'{did_you_mean(ref.instance, self.components)}",
+                self.file,
+                line,
+                key,
+            )
+        return ref
 
     def fail(self, message: str, line: int | None, key: str) -> ScenarioError:
         return ScenarioError(message, self.file, line, key)
@@ -466,6 +465,26 @@ def _parse_value(value: Any, file: Path, line: int | None, key: str) -> Any:
     return value
 
 
+def experiment_problem(start: float, stop: float, step: float) -> tuple[str, str] | None:
+    """The first thing wrong with a time grid — ``("step" | "stop" | "grid", message)`` — or None. The one
+    rule for the scenario's experiment and for the command line's ``--step`` / ``--stop-time``."""
+    if not (math.isfinite(start) and math.isfinite(stop) and math.isfinite(step)):
+        return "grid", "the stop time and the step must be finite numbers"
+    if step <= 0:
+        return "step", f"the step must be positive, found {step}"
+    if stop <= start:
+        return "stop", f"stop ({stop}) must be after start ({start})"
+    n_steps = (stop - start) / step
+    if not math.isfinite(n_steps) or n_steps > MAX_STEPS:
+        return "grid", (
+            f"{n_steps:.3g} steps of {step:g} s from {start:g} to {stop:g} s is more than the {MAX_STEPS:.0e} a run "
+            "may take"
+        )
+    if round(n_steps) < 1:
+        return "step", f"the step {step:g} s is longer than the experiment ({start:g} to {stop:g} s)"
+    return None
+
+
 def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scenario:
     """Read and validate a scenario file; ``overrides`` are ``INSTANCE.VAR=VALUE`` strings (``--set``)."""
     path = Path(path)
@@ -489,40 +508,65 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         raise r.fail("must not be empty", top.key_lines["name"], "name")
     if not re.match(r"^[A-Za-z0-9_.\-]+$", name):
         raise r.fail(f"'{name}' may contain only letters, digits, '_', '-' and '.'", top.key_lines["name"], "name")
+    exp = _read_experiment(r, top["experiment"])
+    r.components = _read_components(r, top["components"], top.key_lines["components"], exp["step"])
+    connections = _read_connections(r, top.get("connections", LocatedList()))
+    record = None
+    if "record" in top:
+        record = []
+        for i, item in enumerate(top["record"]):
+            r.signal(item, top["record"].item_lines[i], f"record[{i}]")
+            record.append(item)
+    events = _read_events(r, top.get("events", LocatedList()), exp["start"], exp["stop"])
+    checks = _read_checks(r, top.get("checks", LocatedList()))
+    plots = _read_plots(r, top.get("plots", LocatedList()))
+    lines = {"experiment": top.key_lines["experiment"], "components": top.key_lines["components"]}
+    if "record_interval" in exp["lines"]:
+        lines["record_interval"] = exp["lines"]["record_interval"]
+    scenario = Scenario(
+        path=path,
+        name=name,
+        description=values.get("description", ""),
+        start=exp["start"],
+        stop=exp["stop"],
+        step=exp["step"],
+        algorithm=exp["algorithm"],
+        tolerance=exp["tolerance"],
+        max_iterations=exp["max_iterations"],
+        record_interval=exp["record_interval"],
+        components=r.components,
+        connections=connections,
+        record=record,
+        record_line=top.key_lines.get("record", 0),
+        events=events,
+        checks=checks,
+        plots=plots,
+        sha256=hashlib.sha256(raw_bytes).hexdigest(),
+        lines=lines,
+    )
+    for text in overrides or []:
+        apply_override(scenario, text)
+    return scenario
 
-    # experiment
-    exp: Located = top["experiment"]
+
+def _read_experiment(r: _Reader, exp: Located) -> dict[str, Any]:
+    """``experiment:``: the time grid (:func:`experiment_problem`), the algorithm, the loop settings."""
     r.check_keys(exp, EXPERIMENT_KEYS, "experiment", ("stop", "step"))
     e = {k: r.typed(exp, k, kind, "experiment") for k, kind in EXPERIMENT_KEYS.items() if k in exp}
     start = e.get("start", 0.0)
     stop, step = e["stop"], e["step"]
-    if step <= 0:
-        raise r.fail(f"the step must be positive, found {step}", exp.key_lines["step"], "experiment.step")
-    if stop <= start:
-        raise r.fail(f"stop ({stop}) must be after start ({start})", exp.key_lines["stop"], "experiment.stop")
-    n_steps = (stop - start) / step
-    if not math.isfinite(n_steps) or n_steps > MAX_STEPS:
-        raise r.fail(
-            f"{n_steps:.3g} steps of {step:g} s from {start:g} to {stop:g} s is more than the {MAX_STEPS:.0e} a run "
-            "may take",
-            exp.key_lines["step"],
-            "experiment.step",
-        )
-    if round(n_steps) < 1:
-        raise r.fail(
-            f"the step {step:g} s is longer than the experiment ({start:g} to {stop:g} s)",
-            exp.key_lines["step"],
-            "experiment.step",
-        )
-    algorithm = e.get("algorithm", "gauss-seidel")
-    if algorithm not in ALGORITHMS:
-        raise r.fail(
-            f"unknown algorithm '{algorithm}'{did_you_mean(algorithm, ALGORITHMS)}; use one of {ALGORITHMS}",
-            exp.key_lines["algorithm"],
-            "experiment.algorithm",
-        )
+    problem = experiment_problem(start, stop, step)
+    if problem is not None:
+        which, message = problem
+        key = "stop" if which == "stop" else "step"
+        raise r.fail(message, exp.key_lines[key], f"experiment.{key}")
+    from biouuv.cosim.algorithms import DEFAULT_ALGORITHM, unknown_algorithm
+
+    algorithm = e.get("algorithm", DEFAULT_ALGORITHM)
+    if (message := unknown_algorithm(algorithm)) is not None:
+        raise r.fail(message, exp.key_lines["algorithm"], "experiment.algorithm")
     record_interval = e.get("record_interval")
-    if record_interval is not None and not _is_multiple(record_interval, step):
+    if record_interval is not None and not is_multiple(record_interval, step):
         raise r.fail(
             f"{record_interval} is not a whole multiple of the step {step}",
             exp.key_lines["record_interval"],
@@ -534,11 +578,22 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         raise r.fail("must be positive", exp.key_lines["tolerance"], "experiment.tolerance")
     if max_iterations < 1:
         raise r.fail("must be at least 1", exp.key_lines["max_iterations"], "experiment.max_iterations")
+    return {
+        "start": start,
+        "stop": stop,
+        "step": step,
+        "algorithm": algorithm,
+        "tolerance": tolerance,
+        "max_iterations": max_iterations,
+        "record_interval": record_interval,
+        "lines": exp.key_lines,
+    }
 
-    # components
-    comps_map: Located = top["components"]
+
+def _read_components(r: _Reader, comps_map: Located, line: int, step: float) -> dict[str, ComponentSpec]:
+    """``components:``: each instance's FMU, values, communication step and guard options."""
     if not comps_map:
-        raise r.fail("a scenario needs at least one component", top.key_lines["components"], "components")
+        raise r.fail("a scenario needs at least one component", line, "components")
     components: dict[str, ComponentSpec] = {}
     for inst, body in comps_map.items():
         key = f"components.{inst}"
@@ -551,53 +606,49 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         spec = ComponentSpec(inst, c["fmu"], line, description=c.get("description", ""), key_lines=dict(cm.key_lines))
         if not c["fmu"].strip():
             raise r.fail("names no FMU (a name in fmus/ or a path to a .fmu file)", cm.key_lines["fmu"], f"{key}.fmu")
-        for section in ("parameters", "start"):
-            if section in cm:
-                target = getattr(spec, section)
-                lines = getattr(spec, f"{'parameter' if section == 'parameters' else 'start'}_lines")
-                sub = cm[section]
-                for var, value in sub.items():
-                    vline = sub.key_lines[var]
-                    target[var] = _parse_value(value, path, vline, f"{key}.{section}.{var}")
-                    lines[var] = vline
-        if "step" in c:
-            if c["step"] <= 0 or not _is_multiple(c["step"], step):
-                raise r.fail(
-                    f"a component step must be a positive whole multiple of the base step {step}, found {c['step']}",
-                    cm.key_lines["step"],
-                    f"{key}.step",
-                )
-            spec.step = c["step"]
-        if "timeout" in c:
-            if c["timeout"] <= 0:
-                raise r.fail("the timeout must be positive (seconds)", cm.key_lines["timeout"], f"{key}.timeout")
-            spec.timeout = c["timeout"]
-        spec.isolate = c.get("isolate", False)
-        if "retry_on_discard" in c:
-            n = c["retry_on_discard"]
-            if not 1 <= n <= MAX_RETRY_HALVINGS:
-                raise r.fail(
-                    f"the number of halvings of a discarded step must be 1 to {MAX_RETRY_HALVINGS}, found {n}",
-                    cm.key_lines["retry_on_discard"],
-                    f"{key}.retry_on_discard",
-                )
-            spec.retry_on_discard = n
+        for section, target, lines in (
+            ("parameters", spec.parameters, spec.parameter_lines),
+            ("start", spec.start, spec.start_lines),
+        ):
+            sub = cm.get(section, {})
+            for var, value in sub.items():
+                lines[var] = vline = sub.key_lines[var]
+                target[var] = _parse_value(value, r.file, vline, f"{key}.{section}.{var}")
+        _read_component_options(r, spec, c, cm, step)
         components[inst] = spec
+    return components
 
-    def signal(text: Any, line: int | None, key: str, must_exist: bool = True) -> SignalRef:
-        ref = parse_signal(text, path, line, key)
-        if must_exist and ref.instance not in components:
-            raise ScenarioError(
-                f"unknown component '{ref.instance}' in '{text}'{did_you_mean(ref.instance, components)}",
-                path,
-                line,
-                key,
+
+def _read_component_options(r: _Reader, spec: ComponentSpec, c: dict, cm: Located, step: float) -> None:
+    """A component's ``step``, ``timeout``, ``isolate`` and ``retry_on_discard``."""
+    key = f"components.{spec.name}"
+    if "step" in c:
+        if c["step"] <= 0 or not is_multiple(c["step"], step):
+            raise r.fail(
+                f"a component step must be a positive whole multiple of the base step {step}, found {c['step']}",
+                cm.key_lines["step"],
+                f"{key}.step",
             )
-        return ref
+        spec.step = c["step"]
+    if "timeout" in c:
+        if c["timeout"] <= 0:
+            raise r.fail("the timeout must be positive (seconds)", cm.key_lines["timeout"], f"{key}.timeout")
+        spec.timeout = c["timeout"]
+    spec.isolate = c.get("isolate", False)
+    if "retry_on_discard" in c:
+        n = c["retry_on_discard"]
+        if not 1 <= n <= MAX_RETRY_HALVINGS:
+            raise r.fail(
+                f"the number of halvings of a discarded step must be 1 to {MAX_RETRY_HALVINGS}, found {n}",
+                cm.key_lines["retry_on_discard"],
+                f"{key}.retry_on_discard",
+            )
+        spec.retry_on_discard = n
 
-    # connections
+
+def _read_connections(r: _Reader, conn_list: LocatedList) -> list[ConnectionSpec]:
+    """``connections:``: ``a.x -> b.y`` or ``{from: a.x, to: b.y}``."""
     connections: list[ConnectionSpec] = []
-    conn_list = top.get("connections", LocatedList())
     for i, item in enumerate(conn_list):
         line = conn_list.item_lines[i]
         key = f"connections[{i}]"
@@ -612,21 +663,13 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
             dst_text = r.typed(item, "to", "str", key)
         else:
             raise r.fail(f"expected 'a.x -> b.y' or {{from: a.x, to: b.y}}, found {_describe(item)}", line, key)
-        connections.append(ConnectionSpec(signal(src_text, line, key), signal(dst_text, line, key), line))
+        connections.append(ConnectionSpec(r.signal(src_text, line, key), r.signal(dst_text, line, key), line))
+    return connections
 
-    # record
-    record: list[str] | None = None
-    record_line = top.key_lines.get("record", 0)
-    if "record" in top:
-        rec = top["record"]
-        record = []
-        for i, item in enumerate(rec):
-            signal(item, rec.item_lines[i], f"record[{i}]")
-            record.append(item)
 
-    # events
+def _read_events(r: _Reader, ev_list: LocatedList, start: float, stop: float) -> list[EventSpec]:
+    """``events:``: each a time and exactly one of ``set`` / ``bias``; sorted by time."""
     events: list[EventSpec] = []
-    ev_list = top.get("events", LocatedList())
     for i, item in enumerate(ev_list):
         line = ev_list.item_lines[i]
         key = f"events[{i}]"
@@ -646,52 +689,52 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         vlines: dict[SignalRef, int] = {}
         for name_text, value in body.items():
             vline = body.key_lines[name_text]
-            ref = signal(name_text, vline, f"{key}.{action}.{name_text}")
-            value = _parse_value(value, path, vline, f"{key}.{action}.{name_text}")
+            ref = r.signal(name_text, vline, f"{key}.{action}.{name_text}")
+            value = _parse_value(value, r.file, vline, f"{key}.{action}.{name_text}")
             if action == "bias" and (isinstance(value, bool) or not isinstance(value, (int, float))):
                 raise r.fail("a bias must be a number", vline, f"{key}.{action}.{name_text}")
             vals[ref] = value
             vlines[ref] = vline
         events.append(EventSpec(t, action, vals, line, vlines))
     events.sort(key=lambda ev: ev.time)
+    return events
 
-    # checks
+
+def _read_checks(r: _Reader, ck_list: LocatedList) -> list[CheckSpec]:
+    """``checks:``: each names exactly one metric of :data:`biouuv.checks.METRICS` and the keys it requires."""
+    from biouuv.checks import METRICS
+
+    keys = {**CHECK_KEYS, **{name: metric.limit_kind for name, metric in METRICS.items()}}
     checks: list[CheckSpec] = []
-    seen_checks: dict[str, int] = {}
-    ck_list = top.get("checks", LocatedList())
+    seen: dict[str, int] = {}
     for i, item in enumerate(ck_list):
         line = ck_list.item_lines[i]
         key = f"checks[{i}]"
         cm = r.expect_map(item, key, line)
-        r.check_keys(cm, CHECK_KEYS, key, ("name", "signal"))
-        c = {k: r.typed(cm, k, kind, key) for k, kind in CHECK_KEYS.items() if k in cm}
-        metrics = [k for k in CHECK_METRICS if k in cm]
+        r.check_keys(cm, keys, key, ("name", "signal"))
+        c = {k: r.typed(cm, k, kind, key) for k, kind in keys.items() if k in cm}
+        metrics = [k for k in METRICS if k in cm]
         if len(metrics) != 1:
             raise r.fail(
-                f"a check names exactly one metric, found {metrics or 'none'}; metrics: {', '.join(CHECK_METRICS)}",
+                f"a check names exactly one metric, found {metrics or 'none'}; metrics: {', '.join(METRICS)}",
                 line,
                 key,
             )
         metric = metrics[0]
-        if c["name"] in seen_checks:
-            raise r.fail(f"duplicate check name '{c['name']}' (first at line {seen_checks[c['name']]})", line, key)
-        seen_checks[c["name"]] = line
-        signal(c["signal"], cm.key_lines["signal"], f"{key}.signal")
+        if c["name"] in seen:
+            raise r.fail(f"duplicate check name '{c['name']}' (first at line {seen[c['name']]})", line, key)
+        seen[c["name"]] = line
+        r.signal(c["signal"], cm.key_lines["signal"], f"{key}.signal")
         ref = c.get("reference")
         if isinstance(ref, str):
-            signal(ref, cm.key_lines["reference"], f"{key}.reference")
+            r.signal(ref, cm.key_lines["reference"], f"{key}.reference")
         elif ref is not None:
             ref = float(ref)
-        if metric in ("overshoot", "settling_time") and ref is None:
-            raise r.fail(f"'{metric}' needs a 'reference' (the step's target)", line, key)
-        if metric == "settling_time" and "tolerance" not in cm:
-            raise r.fail("'settling_time' needs a 'tolerance' (the settling band)", line, key)
-        if metric == "final" and "tolerance" not in cm:
-            raise r.fail("'final' needs a 'tolerance'", line, key)
-        if metric == "ratio_between":
-            if "denominator" not in cm:
-                raise r.fail("'ratio_between' needs a 'denominator' signal", line, key)
-            signal(c["denominator"], cm.key_lines["denominator"], f"{key}.denominator")
+        for needed, why in METRICS[metric].requires.items():
+            if needed not in cm:
+                raise r.fail(f"'{metric}' needs a '{needed}'{why}", line, key)
+        if "denominator" in c:
+            r.signal(c["denominator"], cm.key_lines["denominator"], f"{key}.denominator")
         if "after" in c and "before" in c and c["before"] <= c["after"]:
             raise r.fail("'before' must be later than 'after'", cm.key_lines["before"], f"{key}.before")
         checks.append(
@@ -711,10 +754,12 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
                 description=c.get("description", ""),
             )
         )
+    return checks
 
-    # plots
+
+def _read_plots(r: _Reader, pl_list: LocatedList) -> list[PlotSpec]:
+    """``plots:``: a title and the signals of each figure."""
     plots: list[PlotSpec] = []
-    pl_list = top.get("plots", LocatedList())
     for i, item in enumerate(pl_list):
         line = pl_list.item_lines[i]
         key = f"plots[{i}]"
@@ -723,33 +768,9 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         p = {k: r.typed(pm, k, kind, key) for k, kind in PLOT_KEYS.items() if k in pm}
         sigs = p["signals"]
         for j, s in enumerate(sigs):
-            signal(s, sigs.item_lines[j], f"{key}.signals[{j}]")
+            r.signal(s, sigs.item_lines[j], f"{key}.signals[{j}]")
         plots.append(PlotSpec(p["title"], list(sigs), line, p.get("ylabel", ""), p.get("file"), p.get("scale", 1.0)))
-
-    scenario = Scenario(
-        path=path,
-        name=name,
-        description=values.get("description", ""),
-        start=start,
-        stop=stop,
-        step=step,
-        algorithm=algorithm,
-        tolerance=tolerance,
-        max_iterations=max_iterations,
-        record_interval=record_interval,
-        components=components,
-        connections=connections,
-        record=record,
-        record_line=record_line,
-        events=events,
-        checks=checks,
-        plots=plots,
-        sha256=hashlib.sha256(raw_bytes).hexdigest(),
-        lines={"experiment": top.key_lines["experiment"], "components": top.key_lines["components"]},
-    )
-    for text in overrides or []:
-        apply_override(scenario, text)
-    return scenario
+    return plots
 
 
 def apply_override(scenario: Scenario, text: str) -> None:
@@ -775,7 +796,8 @@ def apply_override(scenario: Scenario, text: str) -> None:
         comp.parameter_lines.setdefault(ref.variable, 0)
 
 
-def _is_multiple(value: float, base: float) -> bool:
+def is_multiple(value: float, base: float) -> bool:
+    """``value`` is a whole multiple (≥ 1) of ``base``, to 1e-9 relative."""
     ratio = value / base
     if not math.isfinite(ratio) or ratio > 1e15:
         return False

@@ -11,6 +11,10 @@ Definitions used throughout the master:
 - The **stepping order** (Gauss-Seidel) is a topological order of the FMU-level feedthrough graph
   (A → B when an output of A feeds an input of B that some output of B depends on), ties broken by the
   order of the scenario's ``components``; cycles are broken at the first FMU of the cycle in that order.
+
+The **plan** (:func:`make_plan`) is this graph read by one coupling algorithm: the algorithm class
+(:mod:`biouuv.cosim.algorithms`) chooses the order and says how each connection is sampled and which carry a
+one-step delay; the loops are the graph's.
 """
 
 from __future__ import annotations
@@ -18,9 +22,12 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from biouuv.cosim.fmu import FmuDescription, VariableInfo
 from biouuv.scenario import ConnectionSpec, Scenario, ScenarioError, SignalRef, did_you_mean
+
+if TYPE_CHECKING:
+    from biouuv.cosim.fmu import FmuDescription, VariableInfo
 
 SOURCE_CAUSALITIES = ("output", "calculatedParameter", "parameter")
 
@@ -57,6 +64,7 @@ class Plan:
     delayed: list[str]  # connections that carry a one-step delay
     steps: dict[str, int]  # instance → communication step as a multiple of the base step
     cycles_broken: list[list[str]] = field(default_factory=list)
+    iterates_loops: bool = True  # the algorithm re-solves real loops at every communication point
 
     def describe(self, base_step: float) -> str:
         """Human-readable coupling plan (``biouuv run --plan``)."""
@@ -75,7 +83,12 @@ class Plan:
             mark = "  ONE-STEP DELAY" if text in self.delayed else ""
             lines.append(f"  {text}: {self.timing[text]}{conv}{mark}")
         if self.loops:
-            lines.append("real algebraic loops (iterated to tolerance at every communication point):")
+            how = (
+                "iterated to tolerance at every communication point"
+                if self.iterates_loops
+                else "not iterated while stepping: each carries a one-step delay"
+            )
+            lines.append(f"real algebraic loops ({how}):")
             for loop in self.loops:
                 lines.append("  " + " -> ".join(loop))
         else:
@@ -91,15 +104,13 @@ def _feeds_through(out: VariableInfo, input_name: str) -> bool:
     return out.dependencies is None or input_name in out.dependencies
 
 
-def _has_feedthrough(out: VariableInfo) -> bool:
-    return out.dependencies is None or len(out.dependencies) > 0
-
-
 def resolve_variable(
     scenario: Scenario, descriptions: dict[str, FmuDescription], ref: SignalRef, line: int | None, key: str
 ) -> VariableInfo:
     """The variable ``ref`` names, or a ScenarioError with the closest valid name."""
-    desc = descriptions[ref.instance]
+    desc = descriptions.get(ref.instance)
+    if desc is None:
+        raise scenario.error(f"unknown component '{ref.instance}'{did_you_mean(ref.instance, descriptions)}", line, key)
     var = desc.variables.get(ref.variable)
     if var is None:
         raise scenario.error(
@@ -332,42 +343,26 @@ def feedthrough_inputs(desc: FmuDescription) -> set[str] | None:
 
 
 def make_plan(
-    scenario: Scenario,
-    descriptions: dict[str, FmuDescription],
-    connections: list[Connection],
-    algorithm: str,
-    base_step: float,
+    descriptions: dict[str, FmuDescription], connections: list[Connection], algorithm: str, steps: dict[str, int]
 ) -> Plan:
-    """Order, loops, per-connection timing and one-step delays for ``algorithm``."""
+    """Order, loops, per-connection timing and one-step delays of ``algorithm`` (a registered name);
+    ``steps`` gives each instance's communication step as a multiple of the base step, in scenario order."""
+    from biouuv.cosim.algorithms import ALGORITHMS, PlanContext
+
+    semantics = ALGORITHMS[algorithm]
     feedthrough = {name: feedthrough_inputs(desc) for name, desc in descriptions.items()}
-    instances = list(scenario.components)
-    order, broken = stepping_order(instances, connections, feedthrough)
-    if algorithm == "jacobi":
-        order = instances  # every FMU steps from the same communication point: order is immaterial
-        broken = []
-    position = {name: i for i, name in enumerate(order)}
-    steps = {}
-    for name, comp in scenario.components.items():
-        k = round((comp.step or base_step) / base_step)
-        steps[name] = max(1, k)
+    order, broken = semantics.stepping_order(list(steps), connections, feedthrough)
+    context = PlanContext(
+        position={name: i for i, name in enumerate(order)},
+        inputs_from={(c.target_instance, c.target.name): c for c in connections},
+    )
     timing: dict[str, str] = {}
     delayed: list[str] = []
-    inputs_from: dict[tuple[str, str], Connection] = {(c.target_instance, c.target.name): c for c in connections}
     for conn in connections:
         text = str(conn)
-        feed = _has_feedthrough(conn.source)
-        if algorithm == "jacobi":
-            timing[text] = "value at the start of the step (Jacobi)"
-            if feed:
-                delayed.append(text)
-                timing[text] += "; the source output feeds through, so it reflects inputs one step old"
-        else:
-            if position[conn.source_instance] < position[conn.target_instance]:
-                timing[text] = "newest value: the source steps first (Gauss-Seidel)"
-            else:
-                timing[text] = "value at the start of the step: the source steps later"
-                if feed and _stale_feedthrough(conn, inputs_from, position):
-                    delayed.append(text)
+        timing[text], late = semantics.sampling(conn, context)
+        if late:
+            delayed.append(text)
     return Plan(
         algorithm=algorithm,
         order=order,
@@ -375,20 +370,10 @@ def make_plan(
         connections=connections,
         timing=timing,
         delayed=delayed,
-        steps=steps,
+        steps=dict(steps),
         cycles_broken=broken,
+        iterates_loops=semantics.iterates_loops,
     )
-
-
-def _stale_feedthrough(
-    conn: Connection, inputs_from: dict[tuple[str, str], Connection], position: dict[str, int]
-) -> bool:
-    """A Gauss-Seidel source that steps after its target and whose output feeds through from an input
-    that is itself fed by an FMU stepping after the source: that value is one step old."""
-    deps = conn.source.dependencies
-    src = conn.source_instance
-    candidates = [k for k in inputs_from if k[0] == src and (deps is None or k[1] in deps)]
-    return any(position[inputs_from[k].source_instance] >= position[src] for k in candidates)
 
 
 __all__ = [

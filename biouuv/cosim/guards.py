@@ -12,7 +12,8 @@
   fmi2Discard it is restored and the step is covered by sub-steps h/2, h/4, … (at most N halvings), with
   the inputs held — valid under Gauss-Seidel and Jacobi alike, since both hold inputs over a macro step.
 
-Components without these options use a plain :class:`~biouuv.cosim.fmu.FmuInstance`: no per-step cost.
+Components without these options use a plain :class:`~biouuv.cosim.fmu.FmuInstance`: no per-step cost
+(:func:`guarded_instance` builds each component's instance with exactly the guards it asks for).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from biouuv.cosim.fmu import FmuCallError
+from biouuv.cosim.fmu import FmuCallError, FmuInstance
 
 #: A signal the main thread has not answered within this many seconds ends the run from the watchdog.
 SIGNAL_GRACE_S = 2.0
@@ -342,6 +343,26 @@ class _RetriesExhaustedError(Exception):
         self.time = t
         self.step = step
         self.error = error
+
+
+def guarded_instance(component: Any, watchdog: Watchdog | None, on_retry: Callable[[RetryRecord], None]) -> Any:
+    """The instance of a bound component (:class:`biouuv.cosim.binding.BoundComponent`), with only the guards
+    its options ask for: ``isolate`` (a worker process), ``timeout`` (timed by ``watchdog`` when in-process),
+    ``retry_on_discard``."""
+    desc = component.description
+    inst: Any
+    if component.isolate:
+        from biouuv.cosim.worker import IsolatedInstance
+
+        inst = IsolatedInstance(desc, component.name, timeout=component.timeout)
+    else:
+        inst = FmuInstance(desc, component.name)
+        if component.timeout:
+            assert watchdog is not None, "a timed in-process component needs the watchdog"
+            inst = WatchedInstance(inst, watchdog, component.timeout)
+    if component.retry_on_discard:
+        inst = DiscardRetry(inst, component.retry_on_discard, on_retry)
+    return inst
 
 
 def hard_exit(code: int) -> None:

@@ -229,7 +229,7 @@ def test_scenario_file_missing_or_a_folder(tmp_path, capsys):
     [
         (["--step", "0"], ["step must be positive"]),
         (["--step", "-1"], ["step must be positive"]),
-        (["--stop-time", "-1"], ["stop time -1.0 must be after start 0.0"]),
+        (["--stop-time", "-1"], ["--stop-time: stop (-1.0) must be after start (0.0)"]),  # the loader's words
         (["--step", "0.015"], ["components.ctrl.step", "not a whole multiple of the base step 0.015"]),
         (["--set", "inj.u=[1, 2]"], ["a list sets the elements of a vector"]),
         (["--set", "plant.m=oops"], ["m is Real", "'oops'"]),

@@ -1,0 +1,56 @@
+"""Gauss-Seidel (the default): FMUs step one after the other in the plan's order.
+
+Each FMU's inputs are set from the newest values, so an FMU later in the order sees the t_{n+1} outputs of
+those before it; then it steps, then its outputs are read. With state-type sources first, a feedthrough
+controller sees the plant at t_{n+1} and its output is held by the plant over the next step — a
+zero-order hold sampled at each communication point (``tests/platform/test_cosim_accuracy.py``: the demo
+matches its sampled monolithic reference to 1e-10). The order is the topological order of the FMU-level
+feedthrough graph (:func:`biouuv.cosim.graph.stepping_order`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from biouuv.cosim.algorithms.base import Algorithm, PlanContext, has_feedthrough, register_algorithm
+
+if TYPE_CHECKING:
+    from biouuv.cosim.graph import Connection
+
+
+@register_algorithm
+class GaussSeidel(Algorithm):
+    name = "gauss-seidel"
+    summary = "FMUs step in dependency order, each seeing the newest outputs of those before it"
+
+    @classmethod
+    def sampling(cls, conn: Connection, context: PlanContext) -> tuple[str, bool]:
+        if context.position[conn.source_instance] < context.position[conn.target_instance]:
+            return "newest value: the source steps first (Gauss-Seidel)", False
+        late = has_feedthrough(conn.source) and _stale_feedthrough(conn, context)
+        return "value at the start of the step: the source steps later", late
+
+    def step(self, n: int, t: float, values: list[float]) -> None:
+        h = self.h
+        for node in self.nodes:
+            k = node.rate
+            if k == 1:
+                node.set_inputs(values)
+                node.instance.do_step(t, h)
+                node.get_outputs(values)
+                continue
+            if n % k == 0:
+                node.set_inputs(values)
+                node.instance.do_step(t, k * h)
+            if (n + 1) % k == 0:
+                node.get_outputs(values)
+
+
+def _stale_feedthrough(conn: Connection, context: PlanContext) -> bool:
+    """A source that steps after its target and whose output feeds through from an input that is itself fed
+    by an FMU stepping after the source: that value is one step old."""
+    deps = conn.source.dependencies
+    src = conn.source_instance
+    position = context.position
+    feeding = [c for (inst, name), c in context.inputs_from.items() if inst == src and (deps is None or name in deps)]
+    return any(position[c.source_instance] >= position[src] for c in feeding)

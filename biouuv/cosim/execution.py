@@ -1,0 +1,135 @@
+"""The execution: a bound system's instances, stepped by its coupling algorithm from start to stop.
+
+:meth:`Execution.initialise` instantiates every component (with the guards its options ask for), lays out
+the loop's values (:mod:`biouuv.cosim.layout`), sets parameters and start values, and initialises: enter
+initialisation mode, outputs propagated to inputs to a fixed point (real algebraic loops iterated to
+tolerance), exit, propagate again. :meth:`Execution.run` takes the base steps with the algorithm
+(:mod:`biouuv.cosim.algorithms`), re-solves real loops at every communication point, stops on a NaN/Inf
+output, and calls the manipulators (:mod:`biouuv.cosim.manipulators`) and then the observers
+(:mod:`biouuv.cosim.observers`) at the communication points they are due. Failures are exceptions:
+turning them into a summary and an exit code is :mod:`biouuv.cosim.failure`'s job, not the loop's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
+from biouuv.cosim.failure import NonFiniteOutputError
+from biouuv.cosim.layout import FiniteCheck, Layout, Node, build_nodes, lay_out, nonfinite_output
+from biouuv.cosim.observers import NEVER, Observer
+
+if TYPE_CHECKING:
+    from biouuv.cosim.binding import BoundComponent, BoundSystem
+    from biouuv.cosim.manipulators import Manipulator
+
+
+class Execution:
+    """One run's FMU instances and loop state (see the module docstring). ``make_instance(component)``
+    returns the (guarded) instance of a :class:`~biouuv.cosim.binding.BoundComponent`."""
+
+    def __init__(self, system: BoundSystem, make_instance: Callable[[BoundComponent], Any]):
+        self.system = system
+        self.make_instance = make_instance
+        self.layout: Layout = lay_out(system)
+        self.instances: dict[str, Any] = {}
+        self.nodes: dict[str, Node] = {}
+        self.values: list[float] = []
+        self.algorithm: Algorithm | None = None
+        self.observers: list[Observer] = []
+        self.manipulators: list[Manipulator] = []
+        self.steps_done = 0
+        #: set (to the signal number) by a SIGINT/SIGTERM handler: the loop stops after the current step
+        self.interrupted: int | None = None
+
+    @property
+    def time(self) -> float:
+        """The communication point reached."""
+        exp = self.system.experiment
+        return exp.start + self.steps_done * exp.step
+
+    def initialise(self) -> int:
+        """Instantiate, set values, initialise with output propagation; returns the number of passes."""
+        system, exp = self.system, self.system.experiment
+        for name, comp in system.components.items():
+            inst = self.make_instance(comp)
+            self.instances[name] = inst  # before instantiating: freed whatever happens next
+            inst.instantiate()
+        self.values = list(self.layout.initial)
+        self.nodes = build_nodes(system, self.layout, self.instances)
+        self.algorithm = ALGORITHMS[exp.algorithm](self.nodes, system.plan, exp.step, exp.tolerance, exp.max_iterations)
+        for name, comp in system.components.items():
+            inst = self.instances[name]
+            for var_name, value in comp.values.items():
+                inst.set_value(comp.description.variables[var_name], value)
+        for inst in self.instances.values():
+            inst.enter_initialization(exp.start, exp.stop)
+        for node in self.algorithm.nodes:  # seed every output with what the FMU reports for its start values
+            node.get_outputs(self.values)
+        passes = self.algorithm.settle(self.values)
+        for inst in self.instances.values():
+            inst.exit_initialization()
+        return passes + self.algorithm.settle(self.values)
+
+    def run(self) -> None:
+        """Step to the stop time, or until :attr:`interrupted` is set (see the module docstring)."""
+        assert self.algorithm is not None, "initialise() first"
+        exp = self.system.experiment
+        start, h = exp.start, exp.step
+        values = self.values
+        step = self.algorithm.step
+        solve = self.algorithm.solve_loops if self.algorithm.loop_nodes else None
+        finite = FiniteCheck(values, self.layout.n_outputs)
+        act, observe = self._act, self._observe
+        next_act = act(0, start)
+        next_look = observe(0, start)
+        if self.interrupted is not None:
+            return
+        for n in range(exp.n_steps):
+            step(n, start + n * h, values)
+            if solve is not None:
+                solve(values)
+            if not finite():
+                self._stop_on_nonfinite(start + (n + 1) * h)
+            done = self.steps_done = n + 1
+            if done >= next_act:
+                next_act = act(done, start + done * h)
+            if done >= next_look:
+                next_look = observe(done, start + done * h)
+            if self.interrupted is not None:
+                break
+
+    def _act(self, steps: int, t: float) -> int:
+        return _call_due(self.manipulators, "act", steps, t)
+
+    def _observe(self, steps: int, t: float) -> int:
+        return _call_due(self.observers, "observe", steps, t)
+
+    def _stop_on_nonfinite(self, t: float) -> None:
+        """Raise for the first NaN/Inf output (an overflowing sum of finite outputs is no error)."""
+        for node in self.algorithm.nodes:  # type: ignore[union-attr]
+            bad = nonfinite_output(node, self.values)
+            if bad is not None:
+                raise NonFiniteOutputError(node.name, bad, t, self.instances[node.name].log[-20:])
+
+    def close_observers(self) -> None:
+        for observer in self.observers:
+            observer.close()
+
+    def free(self) -> None:
+        """Terminate and free every instance (never raises: it runs on every way out)."""
+        for inst in self.instances.values():
+            inst.terminate_and_free()
+
+
+def _call_due(parts: Sequence[Any], method: str, steps: int, t: float) -> int:
+    """Call ``method`` of every part due at ``steps``; returns the next step index any part is due."""
+    upcoming = NEVER
+    for part in parts:
+        due = part.due
+        if due <= steps:
+            due = part.due = getattr(part, method)(steps, t)
+        if due < upcoming:
+            upcoming = due
+    return upcoming

@@ -1,0 +1,101 @@
+"""Where each component's FMU comes from, and its model description.
+
+A component's ``fmu`` is either a name — ``fmus/<name>.fmu``, built from ``components/`` when missing or stale —
+or a path to any ``.fmu`` file, relative to the scenario file. :func:`load_descriptions` loads each file once
+(instances of the same FMU share its description); every problem is a
+:class:`~biouuv.scenario.ScenarioError` naming the scenario line (exit 2).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+from biouuv.cosim.fmu import FmuDescription, FmuError
+from biouuv.scenario import Scenario, did_you_mean
+
+
+def find_project_root(start: Path) -> Path | None:
+    """The nearest folder at or above ``start`` with a ``pyproject.toml`` and a ``components`` folder."""
+    for folder in [start, *start.parents]:
+        if (folder / "pyproject.toml").is_file() and (folder / "components").is_dir():
+            return folder
+    return None
+
+
+def default_fmu_dir(scenario_path: Path) -> Path:
+    """The project's ``fmus/`` folder (the project of the scenario file, else of the working folder)."""
+    root = find_project_root(scenario_path.resolve().parent) or find_project_root(Path.cwd())
+    return (root or Path.cwd()) / "fmus"
+
+
+def resolve_fmu_paths(
+    scenario: Scenario, fmu_dir: Path, build: bool, say: Callable[[str], None] = lambda message: None
+) -> dict[str, Path]:
+    """Instance → FMU file; builds our own components into ``fmu_dir`` when missing or stale."""
+    from biouuv.build import BuildError, build_component, discover_components, is_up_to_date
+
+    components = None
+    paths: dict[str, Path] = {}
+    for name, comp in scenario.components.items():
+        ref = comp.fmu
+        key = f"components.{name}.fmu"
+        if "\x00" in ref:
+            raise scenario.error("an FMU name or path cannot contain a NUL character", comp.line, key)
+        if ref.endswith(".fmu") or "/" in ref or os.sep in ref:
+            path = Path(ref)
+            if not path.is_absolute():
+                path = scenario.path.parent / path
+            if not _is_file(path):
+                raise scenario.error(f"FMU file not found: {path}", comp.line, key)
+            paths[name] = path.resolve()
+            continue
+        if components is None:
+            try:
+                components = discover_components()
+            except BuildError as exc:
+                raise scenario.error(str(exc), comp.line, key) from exc
+        path = fmu_dir / f"{ref}.fmu"
+        if ref in components and build:
+            try:
+                if not is_up_to_date(components[ref], path):
+                    say(f"building {ref} -> {path}")
+                    build_component(components[ref], fmu_dir)
+            except BuildError as exc:
+                raise scenario.error(f"cannot build component {ref}: {exc}", comp.line, key) from exc
+        if not _is_file(path):
+            known = sorted(set(components) | {p.stem for p in fmu_dir.glob("*.fmu")})
+            raise scenario.error(
+                f"unknown FMU '{ref}'{did_you_mean(ref, known)}: no {path} and no component of that name "
+                f"(known: {', '.join(known) or 'none'}; a path to a .fmu file also works)",
+                comp.line,
+                key,
+            )
+        paths[name] = path
+    return paths
+
+
+def load_descriptions(scenario: Scenario, paths: dict[str, Path]) -> dict[str, FmuDescription]:
+    """Each instance's model description (one per distinct file); on an error the ones loaded are closed."""
+    loaded: dict[Path, FmuDescription] = {}
+    descriptions: dict[str, FmuDescription] = {}
+    for name, path in paths.items():
+        if path not in loaded:
+            try:
+                loaded[path] = FmuDescription.load(path)
+            except FmuError as exc:
+                for desc in loaded.values():
+                    desc.close()
+                comp = scenario.components[name]
+                raise scenario.error(str(exc), comp.line, f"components.{name}.fmu") from exc
+        descriptions[name] = loaded[path]
+    return descriptions
+
+
+def _is_file(path: Path) -> bool:
+    """``path.is_file()``, False also for names the OS refuses (too long, …)."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False

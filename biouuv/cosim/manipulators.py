@@ -1,0 +1,109 @@
+"""Manipulators: what changes a run's values at its communication points — the scenario's timed events.
+
+Like an observer (:mod:`biouuv.cosim.observers`), a manipulator is called only at the communication points
+it asks for (:meth:`Manipulator.act` returns the next step index due), before the observers, so what it
+changes at t is recorded at t.
+
+:class:`EventManipulator` applies the scenario's ``set`` and ``bias`` events at the first communication point
+at or after their time. On a connected Real input an event overrides the connection (``set``: a constant
+from then on) or adds to it (``bias``); on anything else (an unconnected input, a tunable parameter) it sets
+the variable. Then it refreshes the touched FMUs, in the plan's order: inputs set, outputs read, so the new
+values are in effect from t on — recorded at t and seen by every FMU stepping from t. (Only the touched FMUs
+are refreshed; a feedthrough chain behind them sees the change at the next step.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+from biouuv.cosim.observers import NEVER
+
+if TYPE_CHECKING:
+    from biouuv.cosim.binding import BoundEvent, BoundSystem
+    from biouuv.cosim.layout import Node
+
+
+class Manipulator:
+    """Something that acts on the run at communication points (see the module docstring)."""
+
+    #: the next step index at which :meth:`act` is due (the execution keeps it up to date)
+    due: int = NEVER
+
+    def act(self, steps: int, t: float) -> int:
+        """After ``steps`` base steps, at time ``t``; returns the next step index due."""
+        return NEVER
+
+
+class EventManipulator(Manipulator):
+    """The scenario's timed events (see the module docstring); ``applied`` lists each application (the
+    summary's ``events``)."""
+
+    def __init__(
+        self, system: BoundSystem, nodes: dict[str, Node], values: list[float], slots: dict[str, int], applied: list
+    ):
+        self.system = system
+        self.nodes = nodes
+        self.values = values
+        self.slots = slots
+        self.applied = applied
+        self.pending: list[BoundEvent] = list(system.events)  # in time order
+        self.order = [nodes[name] for name in system.plan.order]
+        self.current: dict[tuple[str, str], Any] = {}  # values set on variables without a connection
+        exp = system.experiment
+        self._start, self._h = exp.start, exp.step
+        self.due = self._due_step(self.pending[0].time) if self.pending else NEVER
+
+    def _reached(self, time: float, steps: int) -> bool:
+        """The communication point after ``steps`` steps is at or after ``time`` (to a nanostep)."""
+        return time <= self._start + steps * self._h + 1e-9 * self._h
+
+    def _due_step(self, time: float) -> int:
+        """The first step index whose communication point has reached ``time``."""
+        k = max(0, int((time - self._start) / self._h))
+        while k > 0 and self._reached(time, k - 1):
+            k -= 1
+        while not self._reached(time, k):
+            k += 1
+        return k
+
+    def act(self, steps: int, t: float) -> int:
+        touched: set[str] = set()
+        pending = self.pending
+        while pending and self._reached(pending[0].time, steps):
+            touched |= self._apply(pending.pop(0), t)
+        for node in self.order:
+            if node.name in touched:
+                node.set_inputs(self.values)
+                node.get_outputs(self.values)
+        return self._due_step(pending[0].time) if pending else NEVER
+
+    def _apply(self, event: BoundEvent, t: float) -> set[str]:
+        """Apply ``event`` at communication point ``t``; returns the instances it touched."""
+        for target in event.targets:
+            ref, var, value = target.ref, target.variable, target.value
+            node = self.nodes[ref.instance]
+            if var.name in node.in_names:  # a connected Real input: override or bias the connection
+                feed = node.feeds[node.in_names.index(var.name)]
+                if event.action == "set":
+                    feed.override = float(value)
+                else:
+                    feed.bias += float(value)
+                node.rebuild_feed()
+            else:
+                key = (ref.instance, var.name)
+                current = self.current.get(key, self.system.initial_value(ref.instance, var))
+                new = value if event.action == "set" else float(current) + float(value)
+                node.instance.set_value(var, new)
+                self.current[key] = new
+                slot = self.slots.get(str(ref))
+                if slot is not None:
+                    self.values[slot] = float(new)
+            self.applied.append(
+                {"time": t, "scheduled": event.time, "action": event.action, "target": str(ref), "value": value}
+            )
+        return {target.ref.instance for target in event.targets}
+
+
+def first_due(manipulators: Sequence[Manipulator]) -> int:
+    return min((m.due for m in manipulators), default=NEVER)

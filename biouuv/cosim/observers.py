@@ -1,0 +1,143 @@
+"""Observers: what watches a run at its communication points — results, checks, progress, the status file.
+
+The execution (:mod:`biouuv.cosim.execution`) calls an observer only at the communication points it asks
+for: :meth:`Observer.observe` returns the next step index at which it wants to be called again, so a
+step where no observer is due costs one integer comparison. ``observe(0, start)`` comes after the
+initialisation and the start's events; ``observe(n, t)`` after base step n (the loop re-solved, events
+applied). :meth:`Observer.close` ends the run for it, whatever happened.
+
+- :class:`ResultsObserver` — a row of ``results.csv`` every ``record_every`` steps and at the last step
+  (:class:`~biouuv.cosim.recorder.CsvRecorder` streams them in blocks);
+- :class:`ChecksObserver` — the scenario's checks; it watches the recorder's blocks, not the steps (the
+  checks see exactly the recorded rows);
+- :class:`ProgressObserver` — the progress bar (tqdm), 200 ticks a run;
+- :class:`StatusObserver` — ``summary.json`` with status ``running``, at most every ``status_interval`` s.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from biouuv.checks import Metric, start_check
+from biouuv.cosim.recorder import CsvRecorder
+
+#: "never again" for :meth:`Observer.observe` (and the manipulators)
+NEVER = 1 << 62
+
+
+class Observer:
+    """Something the execution notifies at communication points (see the module docstring)."""
+
+    #: the next step index at which :meth:`observe` is due (the execution keeps it up to date)
+    due: int = 0
+
+    def observe(self, steps: int, t: float) -> int:
+        """After ``steps`` base steps, at time ``t``; returns the next step index due."""
+        return NEVER
+
+    def close(self) -> None:
+        """The run has ended (completed, failed or interrupted)."""
+
+
+class ResultsObserver(Observer):
+    """One row of ``results.csv`` at the start, every ``every`` steps and at the last step."""
+
+    def __init__(
+        self,
+        recorder: CsvRecorder,
+        values: list[float],
+        slots: Sequence[int],
+        slow: Sequence[tuple[int, Any, Any]],
+        every: int,
+        n_steps: int,
+    ):
+        self.recorder = recorder
+        self.values = values
+        self.slots = list(slots)
+        self.slow = list(slow)  # (slot, instance, variable): non-Real outputs, read only when recorded
+        self.every = every
+        self.n_steps = n_steps
+
+    def observe(self, steps: int, t: float) -> int:
+        values = self.values
+        for slot, instance, var in self.slow:
+            values[slot] = float(instance.get_value(var))
+        self.recorder.append(t, [values[i] for i in self.slots])
+        if steps >= self.n_steps:
+            return NEVER
+        return min((steps // self.every + 1) * self.every, self.n_steps)
+
+    def close(self) -> None:
+        self.recorder.close()
+
+
+class ChecksObserver(Observer):
+    """The scenario's checks, fed the recorded rows block by block (never due at a step)."""
+
+    def __init__(self, specs: Sequence[Any], columns: Sequence[str], recorder: CsvRecorder):
+        column = {name: i for i, name in enumerate(columns)}
+        self.checks: list[Metric] = []
+        self._feeds: list[tuple[Metric, int, int | None, float, int | None]] = []
+        for spec in specs:
+            check = start_check(spec)
+            ref = column[spec.reference] if isinstance(spec.reference, str) else None
+            const = float(spec.reference) if isinstance(spec.reference, (int, float)) else 0.0
+            den = column[spec.denominator] if spec.denominator else None
+            self.checks.append(check)
+            self._feeds.append((check, column[spec.signal], ref, const, den))
+        self.due = NEVER
+        recorder.listeners.append(self._block)
+
+    def _block(self, times: np.ndarray, block: np.ndarray) -> None:
+        for check, sig, ref, const, den in self._feeds:
+            reference = block[:, ref] if ref is not None else np.full(len(times), const)
+            denominator = block[:, den] if den is not None else np.ones(len(times))
+            check.add_block(times, block[:, sig], reference, denominator)
+
+
+class ProgressObserver(Observer):
+    """A tqdm progress bar on stderr (shown after 2 s), advanced 200 times a run."""
+
+    def __init__(self, n_steps: int, name: str):
+        from tqdm import tqdm
+
+        self.tick = max(1, n_steps // 200)
+        self.due = self.tick
+        self.bar = tqdm(total=n_steps, desc=name, unit="step", delay=2.0, mininterval=0.5, leave=False, file=sys.stderr)
+
+    def observe(self, steps: int, t: float) -> int:
+        self.bar.update(self.tick)
+        return steps + self.tick
+
+    def close(self) -> None:
+        self.bar.close()
+
+    @staticmethod
+    def wanted(enabled: bool | None) -> bool:
+        """``--no-progress``: False; None: when stderr is a terminal."""
+        return enabled is True or (enabled is None and sys.stderr.isatty())
+
+
+class StatusObserver(Observer):
+    """``write(steps, t)`` at the start and then at most every ``interval`` seconds (checked 200 times a run)."""
+
+    def __init__(self, n_steps: int, interval: float, write: Callable[[int, float], None]):
+        self.tick = max(1, n_steps // 200)
+        self.interval = interval
+        self.write = write
+        self.next_write = -math.inf  # the start, and the first tick
+
+    def observe(self, steps: int, t: float) -> int:
+        if steps == 0:
+            self.write(0, t)
+            return self.tick
+        if (now := time.monotonic()) >= self.next_write:
+            self.next_write = now + self.interval
+            self.write(steps, t)
+        return steps + self.tick
