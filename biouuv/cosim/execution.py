@@ -12,7 +12,7 @@ turning them into a summary and an exit code is :mod:`biouuv.cosim.failure`'s jo
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
@@ -101,10 +101,26 @@ class Execution:
                 break
 
     def _act(self, steps: int, t: float) -> int:
-        return _call_due(self.manipulators, "act", steps, t)
+        """Call the manipulators due after ``steps`` steps; returns the next step index one is due."""
+        upcoming = NEVER
+        for manipulator in self.manipulators:
+            due = manipulator.due
+            if due <= steps:
+                due = manipulator.due = manipulator.act(steps, t)
+            if due < upcoming:
+                upcoming = due
+        return upcoming
 
     def _observe(self, steps: int, t: float) -> int:
-        return _call_due(self.observers, "observe", steps, t)
+        """Call the observers due after ``steps`` steps; returns the next step index one is due."""
+        upcoming = NEVER
+        for observer in self.observers:
+            due = observer.due
+            if due <= steps:
+                due = observer.due = observer.observe(steps, t)
+            if due < upcoming:
+                upcoming = due
+        return upcoming
 
     def _stop_on_nonfinite(self, t: float) -> None:
         """Raise for the first NaN/Inf output (an overflowing sum of finite outputs is no error)."""
@@ -121,15 +137,3 @@ class Execution:
         """Terminate and free every instance (never raises: it runs on every way out)."""
         for inst in self.instances.values():
             inst.terminate_and_free()
-
-
-def _call_due(parts: Sequence[Any], method: str, steps: int, t: float) -> int:
-    """Call ``method`` of every part due at ``steps``; returns the next step index any part is due."""
-    upcoming = NEVER
-    for part in parts:
-        due = part.due
-        if due <= steps:
-            due = part.due = getattr(part, method)(steps, t)
-        if due < upcoming:
-            upcoming = due
-    return upcoming

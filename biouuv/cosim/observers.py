@@ -20,6 +20,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -59,19 +60,22 @@ class ResultsObserver(Observer):
     ):
         self.recorder = recorder
         self.values = values
-        self.slots = list(slots)
         self.slow = list(slow)  # (slot, instance, variable): non-Real outputs, read only when recorded
         self.every = every
         self.n_steps = n_steps
+        # the row in one C call (itemgetter returns a scalar for one slot: numpy broadcasts it into the row)
+        self.row: Callable[[list[float]], Any] = itemgetter(*slots) if slots else (lambda values: ())
 
     def observe(self, steps: int, t: float) -> int:
         values = self.values
-        for slot, instance, var in self.slow:
-            values[slot] = float(instance.get_value(var))
-        self.recorder.append(t, [values[i] for i in self.slots])
-        if steps >= self.n_steps:
-            return NEVER
-        return min((steps // self.every + 1) * self.every, self.n_steps)
+        if self.slow:
+            for slot, instance, var in self.slow:
+                values[slot] = float(instance.get_value(var))
+        self.recorder.append(t, self.row(values))
+        due = (steps // self.every + 1) * self.every
+        if due <= self.n_steps:
+            return due
+        return self.n_steps if steps < self.n_steps else NEVER
 
     def close(self) -> None:
         self.recorder.close()
