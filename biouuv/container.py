@@ -41,11 +41,16 @@ import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from biouuv import __version__, units
 from biouuv.archive import safe_extract
+from biouuv.cosim.binding import expand
+from biouuv.outputs import atomic_output
 from biouuv.scenario import Scenario, ScenarioError
+
+if TYPE_CHECKING:
+    from biouuv.cosim.binding import BoundSystem
 
 CONTAINER_VERSION = "0.1.0"  # the configuration format fmpy 0.3.32's container binary expects
 _FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
@@ -97,67 +102,95 @@ def export_fmu(
     warn: Any = None,
 ) -> ContainerExport:
     """Write ``scenario`` as the container FMU ``out`` (see the module docstring)."""
-    from biouuv.cosim.engine import RunOptions, Simulation
+    from biouuv.cosim.engine import RunOptions, bind_scenario
     from biouuv.ssp import warning_collector
 
-    out = Path(out)
     warnings: list[str] = []
-
-    note = warning_collector(warnings, warn)
-
-    sim = Simulation(scenario, options or RunOptions(plot=False, progress=False))
-    sim.prepare()
+    system = bind_scenario(scenario, options or RunOptions(plot=False, progress=False))
     try:
-        return _write(sim, out, outputs, parallel, note, warnings)
+        return write_container(system, Path(out), outputs, parallel, warning_collector(warnings, warn), warnings)
     finally:
-        for desc in {id(d): d for d in sim.descriptions.values()}.values():
-            desc.close()
+        system.close()
 
 
-def _refuse(sim: Any) -> None:
-    sc = sim.scenario
+def _refuse(system: BoundSystem) -> None:
+    """What the container binary cannot do: unit conversion, own component steps, algebraic loops."""
     problems = []
-    for c in sim.connections:
+    for c in system.connections:
         if c.converts:
             problems.append(
                 f"connection {c} converts '{c.source.unit}' to '{c.target.unit}' (×{c.factor:g}): the container "
                 "copies values without conversion — give both ends the same unit"
             )
-    for name, k in sim.plan.steps.items():
-        if k != 1:
-            problems.append(f"component '{name}' steps every {k} base steps: the container steps all at one step")
-    for loop in sim.plan.loops:
+    for name, comp in system.components.items():
+        if comp.rate != 1:
+            problems.append(
+                f"component '{name}' steps every {comp.rate} base steps: the container steps all at one step"
+            )
+    for loop in system.plan.loops:
         problems.append(f"real algebraic loop {' -> '.join(loop)}: the container does not iterate loops")
     if problems:
-        raise ContainerError("cannot export as a container FMU: " + "; ".join(problems), sc.path)
+        raise ContainerError("cannot export as a container FMU: " + "; ".join(problems), system.scenario.path)
 
 
-def _write(
-    sim: Any, out: Path, wanted_outputs: list[str] | None, parallel: bool, note: Any, warnings: list
+def write_container(
+    system: BoundSystem, out: Path, wanted_outputs: list[str] | None, parallel: bool, note: Any, warnings: list
 ) -> ContainerExport:
-    sc: Scenario = sim.scenario
-    descriptions = sim.descriptions
-    _refuse(sim)
+    """The container FMU of ``system``: its components unpacked, ``container.json``, ``modelDescription.xml``."""
+    sc = system.scenario
+    _refuse(system)
     if sc.events:
         note(
             f"{len(sc.events)} timed event(s) dropped: a container FMU has no scenario events; drive the inputs "
             "from the importing tool instead"
         )
-    connected = {(c.target_instance, c.target.name) for c in sim.connections}
+    ports = _ports(system, wanted_outputs, note)
+    folders = _component_folders(system)
+    guid = "{" + str(uuid.uuid4()) + "}"
+    config = _configuration(system, ports, folders, guid, parallel)
+    xml = _model_description(system, ports, guid)
+    with tempfile.TemporaryDirectory(prefix="biouuv_container_") as tmp:
+        root = Path(tmp)
+        for name, desc in system.descriptions.items():
+            target = root / "resources" / folders[name]
+            if not target.exists():
+                safe_extract(desc.path, target)
+        (root / "resources" / "container.json").write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
+        (root / "modelDescription.xml").write_bytes(xml)
+        _copy_binaries(system, root, folders)
+        with atomic_output(out) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+            for file in sorted(root.rglob("*")):
+                if file.is_file():
+                    info = zipfile.ZipInfo(file.relative_to(root).as_posix(), date_time=(2020, 1, 1, 0, 0, 0))
+                    info.compress_type = zipfile.ZIP_DEFLATED
+                    info.external_attr = (0o755 if file.suffix in (".so", ".dylib", ".dll") else 0o644) << 16
+                    zf.writestr(info, file.read_bytes())
+    return ContainerExport(
+        out,
+        [p.name for p in ports if p.causality == "input"],
+        [p.name for p in ports if p.causality == "parameter"],
+        [p.name for p in ports if p.causality == "output"],
+        system.experiment.step,
+        warnings,
+    )
+
+
+def _ports(system: BoundSystem, wanted_outputs: list[str] | None, note: Any) -> list[_Port]:
+    """The container's interface: unconnected inputs, the parameters the scenario sets, the outputs."""
+    sc, descriptions = system.scenario, system.descriptions
+    connected = {(c.target_instance, c.target.name) for c in system.connections}
     ports: list[_Port] = []
     for name, desc in descriptions.items():
-        values = sim.parameter_values[name]
+        values = system.components[name].values
         for var in desc.variables.values():
             if var.causality == "input" and (name, var.name) not in connected:
                 ports.append(_Port(f"{name}.{var.name}", name, var, "input", values.get(var.name, var.start)))
             elif var.causality == "parameter" and var.name in values:
                 ports.append(_Port(f"{name}.{var.name}", name, var, "parameter", values[var.name]))
     if wanted_outputs is None:
-        names = list(sim.record_names)
+        names = list(system.record)
     else:
         names = []
-        from biouuv.cosim.engine import expand
-
         for text in wanted_outputs:
             found = expand(text, descriptions)
             if not found:
@@ -179,12 +212,14 @@ def _write(
         ports.append(_Port(text, inst, var, "output"))
     if not any(p.causality == "output" for p in ports):
         raise ContainerError("the container would have no outputs (record some signals or give --outputs)", sc.path)
+    return ports
 
-    # components: one unpacked folder per distinct FMU file
-    comp_index = {name: i for i, name in enumerate(descriptions)}
+
+def _component_folders(system: BoundSystem) -> dict[str, str]:
+    """Instance → its folder under ``resources/`` (one unpacked folder per distinct FMU file)."""
     folders: dict[str, str] = {}
     by_digest: dict[str, str] = {}
-    for name, desc in descriptions.items():
+    for name, desc in system.descriptions.items():
         folder = by_digest.get(desc.sha256)
         if folder is None:
             folder, n = desc.path.stem, 1
@@ -193,11 +228,19 @@ def _write(
                 folder = f"{desc.path.stem}_{n}"
             by_digest[desc.sha256] = folder
         folders[name] = folder
-    guid = "{" + str(uuid.uuid4()) + "}"
-    config = {
+    return folders
+
+
+def _configuration(
+    system: BoundSystem, ports: list[_Port], folders: dict[str, str], guid: str, parallel: bool
+) -> dict[str, Any]:
+    """``resources/container.json`` for fmpy's container binary."""
+    descriptions = system.descriptions
+    comp_index = {name: i for i, name in enumerate(descriptions)}
+    config: dict[str, Any] = {
         "containerVersion": CONTAINER_VERSION,
         "instantiationToken": guid,
-        "fixedStepSize": sim.base_step,
+        "fixedStepSize": system.experiment.step,
         "parallelDoStep": bool(parallel),
         "components": [
             {
@@ -220,7 +263,7 @@ def _write(
         if p.causality != "output" and p.start is not None:
             entry["start"] = [_fmt(p.start)]  # the binary parses start values from strings
         config["variables"].append(entry)
-    for c in _transfer_order(sim.connections):
+    for c in _transfer_order(system.connections):
         config["connections"].append(
             {
                 "variableType": _FMI3_TYPES[c.source.type],
@@ -231,51 +274,28 @@ def _write(
                 "size": 1,
             }
         )
-    xml = _model_description(sim, ports, guid)
+    return config
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="biouuv_container_") as tmp:
-        root = Path(tmp)
-        for name, desc in descriptions.items():
-            target = root / "resources" / folders[name]
-            if not target.exists():
-                safe_extract(desc.path, target)
-        (root / "resources" / "container.json").write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
-        (root / "modelDescription.xml").write_bytes(xml)
-        binaries = container_binaries()
-        for folder, platform_dir, library in _PLATFORMS:
-            src = binaries / folder / library
-            # only for platforms every component has a binary for (pythonfmu FMUs built here: Linux only)
-            ready = all(
-                (root / "resources" / folders[n] / "binaries" / (platform_dir if d.fmi_major == 2 else folder)).is_dir()
-                for n, d in descriptions.items()
-            )
-            if src.is_file() and ready:
-                (root / "binaries" / platform_dir).mkdir(parents=True, exist_ok=True)
-                shutil.copyfile(src, root / "binaries" / platform_dir / library)
-        if not (root / "binaries" / "linux64" / "container_fmu.so").is_file():
-            raise ContainerError(
-                f"no Linux binary for the container: fmpy's is missing from {binaries}, or a component FMU has "
-                "no binaries/linux64 (FMI 2) or binaries/x86_64-linux (FMI 3)",
-                sc.path,
-            )
-        partial = out.with_name(f".{out.name}.partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            for file in sorted(root.rglob("*")):
-                if file.is_file():
-                    info = zipfile.ZipInfo(file.relative_to(root).as_posix(), date_time=(2020, 1, 1, 0, 0, 0))
-                    info.compress_type = zipfile.ZIP_DEFLATED
-                    info.external_attr = (0o755 if file.suffix in (".so", ".dylib", ".dll") else 0o644) << 16
-                    zf.writestr(info, file.read_bytes())
-        partial.replace(out)
-    return ContainerExport(
-        out,
-        [p.name for p in ports if p.causality == "input"],
-        [p.name for p in ports if p.causality == "parameter"],
-        [p.name for p in ports if p.causality == "output"],
-        sim.base_step,
-        warnings,
-    )
+
+def _copy_binaries(system: BoundSystem, root: Path, folders: dict[str, str]) -> None:
+    """fmpy's container binary for each platform every component has a binary for (Linux is required)."""
+    binaries = container_binaries()
+    for folder, platform_dir, library in _PLATFORMS:
+        src = binaries / folder / library
+        # only for platforms every component has a binary for (pythonfmu FMUs built here: Linux only)
+        ready = all(
+            (root / "resources" / folders[n] / "binaries" / (platform_dir if d.fmi_major == 2 else folder)).is_dir()
+            for n, d in system.descriptions.items()
+        )
+        if src.is_file() and ready:
+            (root / "binaries" / platform_dir).mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(src, root / "binaries" / platform_dir / library)
+    if not (root / "binaries" / "linux64" / "container_fmu.so").is_file():
+        raise ContainerError(
+            f"no Linux binary for the container: fmpy's is missing from {binaries}, or a component FMU has "
+            "no binaries/linux64 (FMI 2) or binaries/x86_64-linux (FMI 3)",
+            system.scenario.path,
+        )
 
 
 def _transfer_order(connections: list) -> list:
@@ -317,8 +337,9 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
-def _model_description(sim: Any, ports: list[_Port], guid: str) -> bytes:
-    sc: Scenario = sim.scenario
+def _model_description(system: BoundSystem, ports: list[_Port], guid: str) -> bytes:
+    """The container's ``modelDescription.xml``: units, ports, ``ModelStructure`` (see the module docstring)."""
+    sc, exp = system.scenario, system.experiment
     root = ET.Element(
         "fmiModelDescription",
         fmiVersion="2.0",
@@ -340,7 +361,23 @@ def _model_description(sim: Any, ports: list[_Port], guid: str) -> bytes:
         canSerializeFMUstate="false",
         providesDirectionalDerivative="false",
     )
-    unit_table: dict[str, tuple] = {}
+    _unit_definitions(root, ports)
+    ET.SubElement(
+        root,
+        "DefaultExperiment",
+        startTime=repr(float(exp.start)),
+        stopTime=repr(float(exp.stop)),
+        stepSize=repr(float(exp.step)),
+    )
+    index_of = _model_variables(root, ports)
+    _model_structure(root, ports, index_of)
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def _unit_definitions(root: ET.Element, ports: list[_Port]) -> None:
+    """Every unit of a Real port (from the FMU's definition, else our table), and seconds for time."""
+    unit_table: dict[str, tuple | None] = {}
     for p in ports:
         if p.var.type == "Real":
             unit = p.var.unit or "1"
@@ -366,13 +403,23 @@ def _model_description(sim: Any, ports: list[_Port], guid: str) -> bytes:
                 b.set("factor", repr(float(factor)))
             if offset != 0.0:
                 b.set("offset", repr(float(offset)))
-    ET.SubElement(
-        root,
-        "DefaultExperiment",
-        startTime=repr(float(sc.start)),
-        stopTime=repr(float(sim.stop_time)),
-        stepSize=repr(float(sim.base_step)),
+
+
+def _variability(p: _Port) -> str:
+    """The container variable's variability (what FMI 2.0 allows for its causality and type)."""
+    var = p.var
+    if p.causality == "parameter":
+        return var.variability if var.variability in ("fixed", "tunable") else "fixed"
+    variability = (
+        var.variability
+        if var.variability in ("continuous", "discrete")
+        else ("continuous" if var.type == "Real" else "discrete")
     )
+    return "discrete" if var.type != "Real" and variability == "continuous" else variability
+
+
+def _model_variables(root: ET.Element, ports: list[_Port]) -> dict[str, int]:
+    """``ModelVariables``: time (value reference 0), then one variable per port; returns each port's index."""
     variables = ET.SubElement(root, "ModelVariables")
     sv = ET.SubElement(
         variables,
@@ -392,25 +439,12 @@ def _model_description(sim: Any, ports: list[_Port], guid: str) -> bytes:
             "valueReference": str(vr),
             "description": f"{var.description} ({p.instance}.{var.name})".strip(),
             "causality": p.causality,
+            "variability": _variability(p),
         }
         if p.causality == "parameter":
-            attrs["variability"] = var.variability if var.variability in ("fixed", "tunable") else "fixed"
             attrs["initial"] = "exact"
-        elif p.causality == "input":
-            attrs["variability"] = (
-                var.variability
-                if var.variability in ("continuous", "discrete")
-                else ("continuous" if var.type == "Real" else "discrete")
-            )
-        else:
-            attrs["variability"] = (
-                var.variability
-                if var.variability in ("continuous", "discrete")
-                else ("continuous" if var.type == "Real" else "discrete")
-            )
+        elif p.causality == "output":
             attrs["initial"] = "calculated"
-        if var.type != "Real" and attrs["variability"] == "continuous":
-            attrs["variability"] = "discrete"
         sv = ET.SubElement(variables, "ScalarVariable", **attrs)
         typed = ET.SubElement(sv, var.type)
         if var.type == "Real":
@@ -425,6 +459,11 @@ def _model_description(sim: Any, ports: list[_Port], guid: str) -> bytes:
                 start = {"Real": 0.0, "Integer": 0, "Boolean": False, "String": ""}[var.type]
             typed.set("start", _fmt(start))
         index_of[p.name] = vr + 1  # 1-based index in ModelVariables (time is 1)
+    return index_of
+
+
+def _model_structure(root: ET.Element, ports: list[_Port], index_of: dict[str, int]) -> None:
+    """``Outputs`` with their dependencies on the container's inputs, and ``InitialUnknowns``."""
     structure = ET.SubElement(root, "ModelStructure")
     outs = ET.SubElement(structure, "Outputs")
     inputs_by_instance: dict[str, list[_Port]] = {}
@@ -446,5 +485,3 @@ def _model_description(sim: Any, ports: list[_Port], guid: str) -> bytes:
     for p in ports:
         if p.causality == "output":
             ET.SubElement(initial, "Unknown", index=str(index_of[p.name]))
-    ET.indent(root)
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
