@@ -14,7 +14,6 @@ are refreshed; a feedthrough chain behind them sees the change at the next step.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.observers import NEVER
@@ -54,23 +53,13 @@ class EventManipulator(Manipulator):
         self._start, self._h = exp.start, exp.step
         self.due = self._due_step(self.pending[0].time) if self.pending else NEVER
 
-    def _reached(self, time: float, steps: int) -> bool:
-        """The communication point after ``steps`` steps is at or after ``time`` (to a nanostep)."""
-        return time <= self._start + steps * self._h + 1e-9 * self._h
-
     def _due_step(self, time: float) -> int:
-        """The first step index whose communication point has reached ``time``."""
-        k = max(0, int((time - self._start) / self._h))
-        while k > 0 and self._reached(time, k - 1):
-            k -= 1
-        while not self._reached(time, k):
-            k += 1
-        return k
+        return first_point_reached(time, self._start, self._h)
 
     def act(self, steps: int, t: float) -> int:
         touched: set[str] = set()
         pending = self.pending
-        while pending and self._reached(pending[0].time, steps):
+        while pending and reached(pending[0].time, self._start, steps, self._h):
             touched |= self._apply(pending.pop(0), t)
         for node in self.order:
             if node.name in touched:
@@ -105,5 +94,16 @@ class EventManipulator(Manipulator):
         return {target.ref.instance for target in event.targets}
 
 
-def first_due(manipulators: Sequence[Manipulator]) -> int:
-    return min((m.due for m in manipulators), default=NEVER)
+def reached(time: float, start: float, steps: int, h: float) -> bool:
+    """The communication point after ``steps`` base steps is at or after ``time`` (to a billionth of a step)."""
+    return time <= start + steps * h + 1e-9 * h
+
+
+def first_point_reached(time: float, start: float, h: float) -> int:
+    """The first step index whose communication point is at or after ``time`` (:func:`reached`)."""
+    k = max(0, int((time - start) / h))
+    while k > 0 and reached(time, start, k - 1, h):
+        k -= 1
+    while not reached(time, start, k, h):
+        k += 1
+    return k
