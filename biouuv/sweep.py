@@ -244,7 +244,7 @@ def run_sweep(
     log: Callable[[str], None] | None = None,
 ) -> SweepResult:
     """Run ``runs`` (each a dict of ``INSTANCE.VAR`` → value) of ``scenario`` on Dask; write the table/plot."""
-    from dask.distributed import Client, as_completed
+    from dask.distributed import Client
 
     scenario = Path(scenario).resolve()
     out_dir = Path(out_dir).resolve()
@@ -271,38 +271,12 @@ def run_sweep(
     else:
         client = Client(scheduler)
     address = client.scheduler.address
-    rows: list[dict[str, Any]] = []
     try:
         say(
             f"sweep: {len(tasks)} run(s) on {address} "
             f"({'local cluster, ' + str(workers) + ' worker(s)' if cluster is not None else 'user cluster'})"
         )
-        futures = [
-            client.submit(run_one, t, key=f"biouuv-run-{i}-{os.getpid()}-{time.time_ns()}", pure=False)
-            for i, t in enumerate(tasks)
-        ]
-        bar = _progress(len(futures), progress)
-        for future in as_completed(futures):
-            try:
-                row = future.result()
-            except Exception as exc:  # a worker died under the task: the run failed, the sweep goes on
-                index = futures.index(future)
-                row = {
-                    "run": index,
-                    "values": runs[index],
-                    "out": tasks[index]["out"],
-                    "exit_code": None,
-                    "status": "failed",
-                    "checks": [],
-                    "error": f"the Dask task failed: {exc}",
-                    "wall_s": None,
-                }
-            rows.append(row)
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix_str(_counts_text(rows))
-        if bar is not None:
-            bar.close()
+        rows = _collect(client, tasks, progress)
     finally:
         client.close()
         if cluster is not None:
@@ -327,6 +301,40 @@ def run_sweep(
         except Exception as exc:  # a plot is a convenience: never fail the sweep for it
             say(f"sweep: plotting failed: {exc}")
     return SweepResult(rows, table, png, wall, address, counts)
+
+
+def _collect(client: Any, tasks: list[dict[str, Any]], progress: bool | None) -> list[dict[str, Any]]:
+    """Submit every task and gather the rows as they complete (a task whose worker died is a failed run)."""
+    from dask.distributed import as_completed
+
+    futures = [
+        client.submit(run_one, t, key=f"biouuv-run-{i}-{os.getpid()}-{time.time_ns()}", pure=False)
+        for i, t in enumerate(tasks)
+    ]
+    rows: list[dict[str, Any]] = []
+    bar = _progress(len(futures), progress)
+    for future in as_completed(futures):
+        try:
+            row = future.result()
+        except Exception as exc:  # a worker died under the task: the run failed, the sweep goes on
+            task = tasks[futures.index(future)]
+            row = {
+                "run": task["run"],
+                "values": task["values"],
+                "out": task["out"],
+                "exit_code": None,
+                "status": "failed",
+                "checks": [],
+                "error": f"the Dask task failed: {exc}",
+                "wall_s": None,
+            }
+        rows.append(row)
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(_counts_text(rows))
+    if bar is not None:
+        bar.close()
+    return rows
 
 
 def _counts_text(rows: list[dict]) -> str:

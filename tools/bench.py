@@ -57,13 +57,12 @@ connections:
 
 def run_master(path: Path, stop: float | None = None) -> tuple[float, int]:
     """(stepping seconds, steps) of one run of our master, no plots, no progress bar."""
-    from biouuv.cosim.engine import RunOptions, Simulation
+    from biouuv.cosim.engine import RunOptions, bind_scenario, run_bound
     from biouuv.scenario import load_scenario
 
     with tempfile.TemporaryDirectory() as out:
-        sim = Simulation(load_scenario(path), RunOptions(out_dir=Path(out), plot=False, progress=False, stop=stop))
-        sim.prepare()
-        result = sim.run()
+        options = RunOptions(out_dir=Path(out), plot=False, progress=False, stop=stop)
+        result = run_bound(bind_scenario(load_scenario(path), options), options)
         if result.status not in ("ok", "check_failed"):
             raise RuntimeError(f"{path}: {result.summary['error']}")
         return result.summary["timing"]["step_s"], result.summary["steps"]
@@ -74,16 +73,16 @@ def run_hand_loop(path: Path, stop: float | None = None) -> tuple[float, int]:
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
-    from biouuv.cosim.engine import RunOptions, Simulation
+    from biouuv.cosim.engine import RunOptions, bind_scenario
     from biouuv.scenario import load_scenario
 
-    sim = Simulation(load_scenario(path), RunOptions(plot=False, progress=False))
-    plan = sim.prepare()
-    h = sim.base_step
-    n_steps = round(((stop if stop is not None else sim.stop_time) - sim.scenario.start) / h)
+    system = bind_scenario(load_scenario(path), RunOptions(plot=False, progress=False, stop=stop))
+    plan = system.plan
+    h = system.experiment.step
+    n_steps = system.experiment.n_steps
     fmus, ins, outs = {}, {}, {}
     for name in plan.order:
-        desc = sim.descriptions[name]
+        desc = system.descriptions[name]
         md = read_model_description(str(desc.path))
         fmu = FMU2Slave(
             guid=md.guid,
@@ -98,10 +97,10 @@ def run_hand_loop(path: Path, stop: float | None = None) -> tuple[float, int]:
         fmus[name] = fmu
         ins[name] = [
             (c.target.value_reference, c.source_instance, c.source.value_reference)
-            for c in sim.connections
+            for c in system.connections
             if c.target_instance == name and c.target.type == "Real"
         ]
-        src_vrs = {c.source.value_reference for c in sim.connections if c.source_instance == name}
+        src_vrs = {c.source.value_reference for c in system.connections if c.source_instance == name}
         outs[name] = sorted(src_vrs)
     values: dict[tuple[str, int], float] = {}
     for name in plan.order:
@@ -123,6 +122,7 @@ def run_hand_loop(path: Path, stop: float | None = None) -> tuple[float, int]:
     for fmu in fmus.values():
         fmu.terminate()
         fmu.freeInstance()
+    system.close()
     return elapsed, n_steps
 
 

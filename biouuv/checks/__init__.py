@@ -21,13 +21,8 @@ A new metric is a new module here with one registered class (README "Extending b
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
-
 from biouuv.checks.base import METRICS, BetweenMetric, CheckResult, Metric, register_metric, start_check
 
-for _module in pkgutil.iter_modules(__path__):
-    if _module.name != "base":
-        importlib.import_module(f"{__name__}.{_module.name}")
+METRICS.discover(__name__, __path__)
 
 __all__ = ["METRICS", "BetweenMetric", "CheckResult", "Metric", "register_metric", "start_check"]

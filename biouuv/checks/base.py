@@ -4,9 +4,10 @@ A metric is one subclass of :class:`Metric`, registered with :func:`register_met
 package (every module here is imported when the package is). It declares the scenario key that names it
 (:attr:`~Metric.name`), what its limit is (a number, or ``[lo, hi]``), which other keys it needs, and
 keeps running statistics of the samples it is given (:meth:`~Metric.accumulate`), so memory does not grow
-with the run's length. :meth:`Metric.add_block` does what is common to every metric: the window
-``after ≤ t ≤ before``, the sample count, and failing the check on any NaN/Inf of the signal or its
-reference. The scenario loader reads the metric keys and their requirements from :data:`METRICS`.
+with the run's length. Numeric statistics are class attributes holding their start value (``total = 0.0``):
+``self.total += …`` then gives each check its own. :meth:`Metric.add_block` does what is common to every
+metric: the window ``after ≤ t ≤ before``, the sample count, and failing the check on any NaN/Inf of the
+signal or its reference. The scenario loader reads the metric keys and their requirements from :data:`METRICS`.
 """
 
 from __future__ import annotations
@@ -17,11 +18,13 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from biouuv.registry import Registry
+
 if TYPE_CHECKING:
     from biouuv.scenario import CheckSpec
 
 #: every registered metric by its scenario key (filled when the modules of this package are imported)
-METRICS: dict[str, type[Metric]] = {}
+METRICS = Registry("metric")
 
 
 @dataclass
@@ -138,14 +141,8 @@ class BetweenMetric(Metric):
         return lo <= value <= hi
 
 
-def register_metric(cls: type[Metric]) -> type[Metric]:
-    """Class decorator: make ``cls`` available under its :attr:`~Metric.name`."""
-    if not cls.name:
-        raise TypeError(f"{cls.__name__} has no name")
-    if cls.name in METRICS and METRICS[cls.name] is not cls:
-        raise TypeError(f"two metrics are called '{cls.name}': {METRICS[cls.name].__name__} and {cls.__name__}")
-    METRICS[cls.name] = cls
-    return cls
+#: class decorator: make a :class:`Metric` subclass available under its :attr:`~Metric.name`
+register_metric = METRICS.register
 
 
 def start_check(spec: Any) -> Metric:

@@ -12,9 +12,7 @@ from biouuv.checks.base import Metric, register_metric
 class _Largest(Metric):
     """max |signal − reference| (the reference is 0 when the check names none)."""
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.largest = 0.0
+    largest = 0.0  # max |signal − reference| so far
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.largest = max(self.largest, float(np.abs(value - reference).max()))
@@ -26,9 +24,7 @@ class _Largest(Metric):
 class _MeanAbsolute(Metric):
     """mean |signal − reference|."""
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.total = 0.0
+    total = 0.0  # Σ |signal − reference|
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.total += float(np.abs(value - reference).sum())
@@ -54,9 +50,7 @@ class RmsError(Metric):
     name = "rms_error"
     summary = "root-mean-square of (signal − reference) ≤ limit"
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.sum_sq = 0.0
+    sum_sq = 0.0  # Σ (signal − reference)²
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         e = value - reference

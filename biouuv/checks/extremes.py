@@ -15,9 +15,7 @@ class Minimum(Metric):
     name = "min"
     summary = "min(signal) ≥ limit"
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.smallest = math.inf
+    smallest = math.inf
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.smallest = min(self.smallest, float(value.min()))
@@ -34,9 +32,7 @@ class Maximum(Metric):
     name = "max"
     summary = "max(signal) ≤ limit"
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.largest = -math.inf
+    largest = -math.inf
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.largest = max(self.largest, float(value.max()))
@@ -51,9 +47,7 @@ class Final(Metric):
     summary = "|signal(end) − final| ≤ tolerance"
     requires: ClassVar[dict[str, str]] = {"tolerance": ""}
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.last = math.nan
+    last = math.nan
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.last = float(value[-1])

@@ -16,9 +16,7 @@ class MeanPower(Metric):
     name = "mean_power"
     summary = "mean(signal²) ≤ limit (the signal's average power)"
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.sum_sq = 0.0
+    sum_sq = 0.0  # Σ signal²
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.sum_sq += float(value @ value)

@@ -15,9 +15,7 @@ class MeanBetween(BetweenMetric):
     name = "mean_between"
     summary = "lo ≤ mean(signal) ≤ hi"
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.total = 0.0
+    total = 0.0  # Σ signal
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.total += float(value.sum())
@@ -32,10 +30,8 @@ class RatioBetween(BetweenMetric):
     summary = "lo ≤ mean(signal) / mean(denominator) ≤ hi"
     requires: ClassVar[dict[str, str]] = {"denominator": " signal"}
 
-    def __init__(self, spec):
-        super().__init__(spec)
-        self.total = 0.0
-        self.total_den = 0.0
+    total = 0.0  # Σ signal
+    total_den = 0.0  # Σ denominator
 
     def accumulate(self, t: np.ndarray, value: np.ndarray, reference: np.ndarray, denominator: np.ndarray) -> None:
         self.total += float(value.sum())

@@ -12,13 +12,14 @@ turning them into a summary and an exit code is :mod:`biouuv.cosim.failure`'s jo
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
 from biouuv.cosim.failure import NonFiniteOutputError
 from biouuv.cosim.layout import FiniteCheck, Layout, Node, build_nodes, lay_out, nonfinite_output
-from biouuv.cosim.observers import NEVER, Observer
+from biouuv.cosim.observers import NEVER, Observer, Scheduled
 
 if TYPE_CHECKING:
     from biouuv.cosim.binding import BoundComponent, BoundSystem
@@ -81,7 +82,8 @@ class Execution:
         step = self.algorithm.step
         solve = self.algorithm.solve_loops if self.algorithm.loop_nodes else None
         finite = FiniteCheck(values, self.layout.n_outputs)
-        act, observe = self._act, self._observe
+        act = partial(_call_due, self.manipulators)  # manipulators first: what they change at t is recorded at t
+        observe = partial(_call_due, self.observers)
         next_act = act(0, start)
         next_look = observe(0, start)
         if self.interrupted is not None:
@@ -100,28 +102,6 @@ class Execution:
             if self.interrupted is not None:
                 break
 
-    def _act(self, steps: int, t: float) -> int:
-        """Call the manipulators due after ``steps`` steps; returns the next step index one is due."""
-        upcoming = NEVER
-        for manipulator in self.manipulators:
-            due = manipulator.due
-            if due <= steps:
-                due = manipulator.due = manipulator.act(steps, t)
-            if due < upcoming:
-                upcoming = due
-        return upcoming
-
-    def _observe(self, steps: int, t: float) -> int:
-        """Call the observers due after ``steps`` steps; returns the next step index one is due."""
-        upcoming = NEVER
-        for observer in self.observers:
-            due = observer.due
-            if due <= steps:
-                due = observer.due = observer.observe(steps, t)
-            if due < upcoming:
-                upcoming = due
-        return upcoming
-
     def _stop_on_nonfinite(self, t: float) -> None:
         """Raise for the first NaN/Inf output (an overflowing sum of finite outputs is no error)."""
         for node in self.algorithm.nodes:  # type: ignore[union-attr]
@@ -137,3 +117,15 @@ class Execution:
         """Terminate and free every instance (never raises: it runs on every way out)."""
         for inst in self.instances.values():
             inst.terminate_and_free()
+
+
+def _call_due(parts: Sequence[Scheduled], steps: int, t: float) -> int:
+    """Call every part due after ``steps`` steps; returns the next step index any part is due."""
+    upcoming = NEVER
+    for part in parts:
+        due = part.due
+        if due <= steps:
+            due = part.due = part.at_point(steps, t)
+        if due < upcoming:
+            upcoming = due
+    return upcoming

@@ -1,8 +1,8 @@
 """Manipulators: what changes a run's values at its communication points — the scenario's timed events.
 
 Like an observer (:mod:`biouuv.cosim.observers`), a manipulator is called only at the communication points
-it asks for (:meth:`Manipulator.act` returns the next step index due), before the observers, so what it
-changes at t is recorded at t.
+it asks for (its ``at_point`` returns the next step index due), before the observers, so what it changes at
+t is recorded at t.
 
 :class:`EventManipulator` applies the scenario's ``set`` and ``bias`` events at the first communication point
 at or after their time. On a connected Real input an event overrides the connection (``set``: a constant
@@ -16,22 +16,17 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from biouuv.cosim.observers import NEVER
+from biouuv.cosim.observers import NEVER, Scheduled
 
 if TYPE_CHECKING:
     from biouuv.cosim.binding import BoundEvent, BoundSystem
     from biouuv.cosim.layout import Node
 
 
-class Manipulator:
-    """Something that acts on the run at communication points (see the module docstring)."""
+class Manipulator(Scheduled):
+    """Changes values of the run (inputs, parameters) at the communication points it is due."""
 
-    #: the next step index at which :meth:`act` is due (the execution keeps it up to date)
-    due: int = NEVER
-
-    def act(self, steps: int, t: float) -> int:
-        """After ``steps`` base steps, at time ``t``; returns the next step index due."""
-        return NEVER
+    due = NEVER
 
 
 class EventManipulator(Manipulator):
@@ -56,7 +51,7 @@ class EventManipulator(Manipulator):
     def _due_step(self, time: float) -> int:
         return first_point_reached(time, self._start, self._h)
 
-    def act(self, steps: int, t: float) -> int:
+    def at_point(self, steps: int, t: float) -> int:
         touched: set[str] = set()
         pending = self.pending
         while pending and reached(pending[0].time, self._start, steps, self._h):

@@ -1,10 +1,11 @@
 """Observers: what watches a run at its communication points — results, checks, progress, the status file.
 
-The execution (:mod:`biouuv.cosim.execution`) calls an observer only at the communication points it asks
-for: :meth:`Observer.observe` returns the next step index at which it wants to be called again, so a
-step where no observer is due costs one integer comparison. ``observe(0, start)`` comes after the
-initialisation and the start's events; ``observe(n, t)`` after base step n (the loop re-solved, events
-applied). :meth:`Observer.close` ends the run for it, whatever happened.
+The execution (:mod:`biouuv.cosim.execution`) calls an observer — like a manipulator
+(:mod:`biouuv.cosim.manipulators`), a :class:`Scheduled` part of the run — only at the communication points
+it asks for: :meth:`Scheduled.at_point` returns the next step index at which it wants to be called again,
+so a step where nothing is due costs one integer comparison. ``at_point(0, start)`` comes after the
+initialisation and the start's events; ``at_point(n, t)`` after base step n (the loop re-solved, events
+applied). :meth:`Scheduled.close` ends the run for it, whatever happened.
 
 - :class:`ResultsObserver` — a row of ``results.csv`` every ``record_every`` steps and at the last step
   (:class:`~biouuv.cosim.recorder.CsvRecorder` streams them in blocks);
@@ -28,22 +29,27 @@ import numpy as np
 from biouuv.checks import Metric, start_check
 from biouuv.cosim.recorder import CsvRecorder
 
-#: "never again" for :meth:`Observer.observe` (and the manipulators)
+#: "never again", as the next step index due
 NEVER = 1 << 62
 
 
-class Observer:
-    """Something the execution notifies at communication points (see the module docstring)."""
+class Scheduled:
+    """A part of the run the execution calls at the communication points it asks for (an observer or a
+    manipulator)."""
 
-    #: the next step index at which :meth:`observe` is due (the execution keeps it up to date)
+    #: the next step index at which :meth:`at_point` is due (the execution keeps it up to date)
     due: int = 0
 
-    def observe(self, steps: int, t: float) -> int:
-        """After ``steps`` base steps, at time ``t``; returns the next step index due."""
+    def at_point(self, steps: int, t: float) -> int:
+        """After ``steps`` base steps, at time ``t``: do the work; returns the next step index due."""
         return NEVER
 
     def close(self) -> None:
         """The run has ended (completed, failed or interrupted)."""
+
+
+class Observer(Scheduled):
+    """Watches the run (records, checks, reports); changes nothing in it."""
 
 
 class ResultsObserver(Observer):
@@ -66,7 +72,7 @@ class ResultsObserver(Observer):
         # the row in one C call (itemgetter returns a scalar for one slot: numpy broadcasts it into the row)
         self.row: Callable[[list[float]], Any] = itemgetter(*slots) if slots else (lambda values: ())
 
-    def observe(self, steps: int, t: float) -> int:
+    def at_point(self, steps: int, t: float) -> int:
         values = self.values
         if self.slow:
             for slot, instance, var in self.slow:
@@ -115,7 +121,7 @@ class ProgressObserver(Observer):
         self.due = self.tick
         self.bar = tqdm(total=n_steps, desc=name, unit="step", delay=2.0, mininterval=0.5, leave=False, file=sys.stderr)
 
-    def observe(self, steps: int, t: float) -> int:
+    def at_point(self, steps: int, t: float) -> int:
         self.bar.update(self.tick)
         return steps + self.tick
 
@@ -137,7 +143,7 @@ class StatusObserver(Observer):
         self.write = write
         self.next_write = -math.inf  # the start, and the first tick
 
-    def observe(self, steps: int, t: float) -> int:
+    def at_point(self, steps: int, t: float) -> int:
         if steps == 0:
             self.write(0, t)
             return self.tick

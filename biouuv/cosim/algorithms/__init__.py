@@ -9,9 +9,6 @@ A new algorithm is a new module here with one registered class (README "Extendin
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
-
 from biouuv.cosim.algorithms.base import (
     ALGORITHMS,
     Algorithm,
@@ -23,9 +20,7 @@ from biouuv.cosim.algorithms.base import (
 
 DEFAULT_ALGORITHM = "gauss-seidel"
 
-for _module in pkgutil.iter_modules(__path__):
-    if _module.name != "base":
-        importlib.import_module(f"{__name__}.{_module.name}")
+ALGORITHMS.discover(__name__, __path__)
 
 
 def algorithm_names() -> tuple[str, ...]:

@@ -25,12 +25,14 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
+from biouuv.registry import Registry
+
 if TYPE_CHECKING:
     from biouuv.cosim.graph import Connection, Plan
     from biouuv.cosim.layout import Node
 
 #: every registered algorithm by name (filled when the modules of this package are imported)
-ALGORITHMS: dict[str, type[Algorithm]] = {}
+ALGORITHMS = Registry("algorithm")
 
 
 class LoopNotConvergedError(Exception):
@@ -97,14 +99,8 @@ class Algorithm:
         propagate(self.loop_nodes, values, self.tolerance, self.max_iterations, self.loops)
 
 
-def register_algorithm(cls: type[Algorithm]) -> type[Algorithm]:
-    """Class decorator: make ``cls`` available by its :attr:`~Algorithm.name`."""
-    if not cls.name:
-        raise TypeError(f"{cls.__name__} has no name")
-    if cls.name in ALGORITHMS and ALGORITHMS[cls.name] is not cls:
-        raise TypeError(f"two algorithms are called '{cls.name}': {ALGORITHMS[cls.name].__name__} and {cls.__name__}")
-    ALGORITHMS[cls.name] = cls
-    return cls
+#: class decorator: make an :class:`Algorithm` subclass available by its :attr:`~Algorithm.name`
+register_algorithm = ALGORITHMS.register
 
 
 def has_feedthrough(out: Any) -> bool:
