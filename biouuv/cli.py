@@ -170,7 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
     p.set_defaults(func=_cmd_build)
 
-    p = sub.add_parser("validate", help="check FMU files (ours or third-party); exit 0 only when clean")
+    p = sub.add_parser("validate", help="validate FMU files (ours or third-party); exit 0 only when clean")
     p.add_argument("fmus", nargs="+", help="FMU files")
     p.set_defaults(func=_cmd_validate)
 

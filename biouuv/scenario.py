@@ -7,7 +7,7 @@ signals) and optional plots. The format is documented in the README; :data:`TOP_
 :mod:`biouuv.cosim.algorithms`, the check metrics (one key each, and the keys each needs) from that of
 :mod:`biouuv.checks`.
 
-This module checks everything that can be checked without opening an FMU (syntax, keys, types, values,
+This module validates everything that can be validated without opening an FMU (syntax, keys, types, values,
 references between sections). What needs the FMUs' model descriptions (unknown variables, units,
 causality) is checked when the scenario is bound to them (:mod:`biouuv.cosim.binding`), which reports
 through the same :class:`ScenarioError` with the line of the offending entry.
@@ -343,7 +343,7 @@ class _Reader:
             raise self.fail(f"expected a list, found {_describe(value)}", line, key)
         return value  # type: ignore[return-value]
 
-    def check_keys(self, mapping: Located, allowed: dict[str, str], key: str, required: tuple[str, ...] = ()) -> None:
+    def expect_keys(self, mapping: Located, allowed: dict[str, str], key: str, required: tuple[str, ...] = ()) -> None:
         for name in mapping:
             if name not in allowed:
                 raise self.fail(
@@ -501,7 +501,7 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
     if data is None:
         raise ScenarioError("the scenario file is empty", path, 1)
     top = r.expect_map(data, "", 1)
-    r.check_keys(top, TOP_LEVEL_KEYS, "", REQUIRED_TOP_LEVEL)
+    r.expect_keys(top, TOP_LEVEL_KEYS, "", REQUIRED_TOP_LEVEL)
     values = {k: r.typed(top, k, kind, "") for k, kind in TOP_LEVEL_KEYS.items() if k in top}
     name = values["name"]
     if not name.strip():
@@ -551,7 +551,7 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
 
 def _read_experiment(r: _Reader, exp: Located) -> dict[str, Any]:
     """``experiment:``: the time grid (:func:`experiment_problem`), the algorithm, the loop settings."""
-    r.check_keys(exp, EXPERIMENT_KEYS, "experiment", ("stop", "step"))
+    r.expect_keys(exp, EXPERIMENT_KEYS, "experiment", ("stop", "step"))
     e = {k: r.typed(exp, k, kind, "experiment") for k, kind in EXPERIMENT_KEYS.items() if k in exp}
     start = e.get("start", 0.0)
     stop, step = e["stop"], e["step"]
@@ -601,7 +601,7 @@ def _read_components(r: _Reader, comps_map: Located, line: int, step: float) -> 
         if not _INSTANCE_NAME.match(inst):
             raise r.fail("instance names are identifiers (letters, digits, '_', not starting with a digit)", line, key)
         cm = r.expect_map(body, key, line)
-        r.check_keys(cm, COMPONENT_KEYS, key, ("fmu",))
+        r.expect_keys(cm, COMPONENT_KEYS, key, ("fmu",))
         c = {k: r.typed(cm, k, kind, key) for k, kind in COMPONENT_KEYS.items() if k in cm}
         spec = ComponentSpec(inst, c["fmu"], line, description=c.get("description", ""), key_lines=dict(cm.key_lines))
         if not c["fmu"].strip():
@@ -658,7 +658,7 @@ def _read_connections(r: _Reader, conn_list: LocatedList) -> list[ConnectionSpec
                 raise r.fail(f"expected 'source.output -> target.input', found '{item}'", line, key)
             src_text, dst_text = m.group(1), m.group(2)
         elif isinstance(item, dict):
-            r.check_keys(item, CONNECTION_KEYS, key, ("from", "to"))
+            r.expect_keys(item, CONNECTION_KEYS, key, ("from", "to"))
             src_text = r.typed(item, "from", "str", key)
             dst_text = r.typed(item, "to", "str", key)
         else:
@@ -674,7 +674,7 @@ def _read_events(r: _Reader, ev_list: LocatedList, start: float, stop: float) ->
         line = ev_list.item_lines[i]
         key = f"events[{i}]"
         em = r.expect_map(item, key, line)
-        r.check_keys(em, EVENT_KEYS, key, ("time",))
+        r.expect_keys(em, EVENT_KEYS, key, ("time",))
         t = r.typed(em, "time", "number", key)
         actions = [a for a in ("set", "bias") if a in em]
         if len(actions) != 1:
@@ -711,7 +711,7 @@ def _read_checks(r: _Reader, ck_list: LocatedList) -> list[CheckSpec]:
         line = ck_list.item_lines[i]
         key = f"checks[{i}]"
         cm = r.expect_map(item, key, line)
-        r.check_keys(cm, keys, key, ("name", "signal"))
+        r.expect_keys(cm, keys, key, ("name", "signal"))
         c = {k: r.typed(cm, k, kind, key) for k, kind in keys.items() if k in cm}
         metrics = [k for k in METRICS if k in cm]
         if len(metrics) != 1:
@@ -764,7 +764,7 @@ def _read_plots(r: _Reader, pl_list: LocatedList) -> list[PlotSpec]:
         line = pl_list.item_lines[i]
         key = f"plots[{i}]"
         pm = r.expect_map(item, key, line)
-        r.check_keys(pm, PLOT_KEYS, key, ("title", "signals"))
+        r.expect_keys(pm, PLOT_KEYS, key, ("title", "signals"))
         p = {k: r.typed(pm, k, kind, key) for k, kind in PLOT_KEYS.items() if k in pm}
         sigs = p["signals"]
         for j, s in enumerate(sigs):

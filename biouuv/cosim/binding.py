@@ -5,12 +5,12 @@ values exist, have the right type and lie within min/max, converted to the varia
 (:func:`biouuv.cosim.graph.resolve_connections`: causality, type, unit factors, inputs fed once); every
 unconnected input has a start value; events name inputs or tunable parameters, with converted values;
 records, checks and plots name numeric signals, with ``[*]`` expanded; the coupling plan. Every problem is a
-:class:`~biouuv.scenario.ScenarioError` naming the file, line and key (exit 2). What needs no FMU was checked
-by the scenario loader; :func:`bind_experiment` applies the command line's ``--step``/``--stop-time``/
+:class:`~biouuv.scenario.ScenarioError` naming the file, line and key (exit 2). What needs no FMU the scenario
+loader has already validated; :func:`bind_experiment` applies the command line's ``--step``/``--stop-time``/
 ``--algorithm`` with the same rules.
 
 The :class:`BoundSystem` is what every consumer reads: the run (:mod:`biouuv.cosim.engine`), SSP export
-(:mod:`biouuv.ssp`), container export (:mod:`biouuv.container`) and the sweep's argument check. Nothing in
+(:mod:`biouuv.ssp`), container export (:mod:`biouuv.container`) and the sweep (to vet its ``--param`` names). Nothing in
 it runs an FMU.
 """
 
@@ -180,7 +180,7 @@ def bind_experiment(
 
 # ---- the system -----------------------------------------------------------------------------------------
 def bind(scenario: Scenario, descriptions: dict[str, FmuDescription], experiment: Experiment) -> BoundSystem:
-    """Check ``scenario`` against the model descriptions of its components and resolve it (module docstring)."""
+    """Bind ``scenario`` to the model descriptions of its components (see the module docstring)."""
     warnings = list(experiment.warnings)
     components = {
         name: _bind_component(scenario, comp, descriptions[name], experiment.step, warnings)
@@ -256,7 +256,7 @@ _ACCEPTS = {
 
 
 def coerce_value(scenario: Scenario, var: VariableInfo, value: Any, line: int | None, key: str) -> Any:
-    """A scenario value as ``var``'s type (with unit conversion for {value, unit}); min/max checked."""
+    """A scenario value as ``var``'s type (with unit conversion for {value, unit}), within min/max."""
     if isinstance(value, dict):
         if isinstance(value["value"], list):
             raise scenario.error(f"{var.name} is a scalar; a list sets the elements of a vector 'name[i]'", line, key)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
 from biouuv.cosim.failure import NonFiniteOutputError
-from biouuv.cosim.layout import FiniteCheck, Layout, Node, build_nodes, lay_out, nonfinite_output
+from biouuv.cosim.layout import AllFinite, Layout, Node, build_nodes, lay_out, nonfinite_output
 from biouuv.cosim.observers import NEVER, Observer, Scheduled
 
 if TYPE_CHECKING:
@@ -81,7 +81,7 @@ class Execution:
         values = self.values
         step = self.algorithm.step
         solve = self.algorithm.solve_loops if self.algorithm.loop_nodes else None
-        finite = FiniteCheck(values, self.layout.n_outputs)
+        finite = AllFinite(values, self.layout.n_outputs)
         act = partial(_call_due, self.manipulators)  # manipulators first: what they change at t is recorded at t
         observe = partial(_call_due, self.observers)
         next_act = act(0, start)

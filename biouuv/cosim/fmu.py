@@ -140,7 +140,8 @@ class FmuDescription:
 
     @classmethod
     def load(cls, path: Path) -> FmuDescription:
-        """Read, check and extract ``path``; raises :class:`FmuError` with a clear message."""
+        """Read, validate (a safe archive, a sound model description) and extract ``path``; raises
+        :class:`FmuError` with a clear message."""
         path = Path(path)
         if not path.is_file():
             raise FmuError(f"FMU file not found: {path}")

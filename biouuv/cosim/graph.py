@@ -1,4 +1,4 @@
-"""The connection graph: resolution and checks of connections, stepping order, algebraic loops, the plan.
+"""The connection graph: connections resolved, stepping order, algebraic loops, the plan.
 
 Definitions used throughout the master:
 
@@ -171,7 +171,7 @@ def _expand_connections(scenario: Scenario, descriptions: dict[str, FmuDescripti
 
 
 def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescription]) -> list[Connection]:
-    """Check and resolve every connection of ``scenario`` (causality, type, unit, inputs fed once);
+    """Resolve every connection of ``scenario``, refusing a wrong causality, type or unit and inputs fed twice;
     ``a.q[*] -> b.q[*]`` connects every index."""
     resolved: list[Connection] = []
     fed: dict[tuple[str, str], ConnectionSpec] = {}

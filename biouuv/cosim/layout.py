@@ -1,7 +1,7 @@
 """The stepping loop's data: one flat list of values, each FMU's slices of it, and its ports.
 
 The loop state is a flat list ``values`` holding every signal a run needs — first the Real outputs that are
-connected or recorded (so one finiteness check covers them all), then the connected Real inputs, then the
+connected or recorded (so one finiteness test covers them all), then the connected Real inputs, then the
 recorded signals that are neither (parameters, unconnected inputs, non-Real outputs). Each FMU's outputs
 and connected inputs are contiguous, so a get or set of all of them is one :class:`~biouuv.cosim.fmu.RealPort`
 call and one list slice: no per-step allocation or dictionary lookup.
@@ -104,7 +104,7 @@ def nonfinite_output(node: Node, values: list[float]) -> str | None:
     return None  # overflow of a finite sum: not an error
 
 
-class FiniteCheck:
+class AllFinite:
     """True while the first ``n`` values are all finite (their sum is finite iff every term is)."""
 
     __slots__ = ("n", "values")
