@@ -1,9 +1,11 @@
 """Computed-torque control with LQR gains from Bryson's rule (REFERENCE A3; slides "Controller Design").
 
-    τ = M̂(q)(q̈_ref + K_D ė + K_P e) + ĉ(q, q̇) + Ω̂ q̇ + Θ̂ q,   e = q_ref − q,  M̂ = Ĥ + Λ̂     [N m]
+    τ = M̂(q)(q̈_ref + K_D ė + K_P e) + ĉ(q, q̇) + Ω̂ q̇ + Θ̂ q − d̂,   e = q_ref − q,  M̂ = Ĥ + Λ̂     [N m]
 
-Hats: the controller's internal :class:`~.model.TailModel` (possibly with perturbed parameters). With an
-exact model the closed loop reduces to ë + K_D ė + K_P e = 0 per joint. The gains come from LQR on
+Hats: the controller's internal :class:`~.model.TailModel` (possibly with perturbed parameters); d̂ an
+estimate of the joint loads the model does not know (a Kalman filter's disturbance state, :mod:`.kalman`;
+zero without one). With an exact model (and d̂ equal to the unknown load) the closed loop reduces to
+ë + K_D ė + K_P e = 0 per joint. The gains come from LQR on
 the per-joint error dynamics ë = v, state [e, ė], with Bryson's weights Q = diag(1/e_max², 1/ė_max²),
 R = 1/v_max² (slide "LQR Design": Q_ii = 1/(max sensor noise)², R_ii = 1/(max actuation effort)²).
 """
@@ -70,7 +72,7 @@ class TorqueParts(NamedTuple):
 
     proportional: FloatArray  # M̂ K_P e
     derivative: FloatArray  # M̂ K_D ė
-    feedforward: FloatArray  # M̂ q̈_ref + ĉ + Ω̂ q̇ + Θ̂ q
+    feedforward: FloatArray  # M̂ q̈_ref + ĉ + Ω̂ q̇ + Θ̂ q − d̂
 
 
 def computed_torque(
@@ -83,10 +85,11 @@ def computed_torque(
     U: float,
     kp: float | ArrayLike,
     kd: float | ArrayLike,
+    load: ArrayLike | None = None,
 ) -> tuple[FloatArray, TorqueParts]:
     """Computed-torque law (REFERENCE A3) from the measured (q, q̇); returns (τ [N m], parts).
 
-    ``kp``, ``kd`` are scalars or per-joint arrays (4,) [1/s², 1/s].
+    ``kp``, ``kd`` are scalars or per-joint arrays (4,) [1/s², 1/s]; ``load`` is d̂ [N m] (None: zero).
     """
     q = np.asarray(q, dtype=float)
     qd = np.asarray(qd, dtype=float)
@@ -96,6 +99,8 @@ def computed_torque(
     prop = m @ (np.asarray(kp, dtype=float) * e)
     der = m @ (np.asarray(kd, dtype=float) * ed)
     ff = m @ np.asarray(qdd_ref, dtype=float) + bias
+    if load is not None:
+        ff = ff - np.asarray(load, dtype=float)
     return prop + der + ff, TorqueParts(prop, der, ff)
 
 

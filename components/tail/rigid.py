@@ -160,6 +160,29 @@ def christoffel_matrix(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> FloatA
     return gamma @ qd
 
 
+def inverse_dynamics_jacobians(
+    q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, p: TailParameters
+) -> tuple[FloatArray, FloatArray]:
+    """(∂τ/∂q, ∂τ/∂q̇) [N m/rad, N m s/rad] of τ = H(q) q̈ + c(q, q̇) at fixed q̈, each (4, 4).
+
+    From the closed form (module docstring), with φ_p the pair angles, S_pi = Σ_jk W_pjki q̇_j q̇_k:
+    ∂(H q̈)_i/∂q_m = −Σ_p sin φ_p D^p_m (B^p q̈)_i,  ∂c_i/∂q_m = Σ_p cos φ_p D^p_m S_pi,
+    ∂c_i/∂q̇_m = Σ_pk sin φ_p (W_pmki + W_pkmi) q̇_k  (= 2 C_im for the Christoffel matrix C).
+    """
+    k = _coefficients(p)
+    angles = _pair_angles(q)
+    cs = np.array([math.cos(a) for a in angles])
+    sn = np.array([math.sin(a) for a in angles])
+    qd = np.asarray(qd, dtype=float)
+    n, npairs = N_LINKS, len(PAIRS)
+    s = qd @ (qd @ k.W_flat.reshape(npairs * n, n, n)).reshape(npairs, n, n)  # S[p, i]
+    b_qdd = k.B @ np.asarray(qdd, dtype=float)  # (B^p q̈)_i [p, i]
+    d_q = ((s * cs[:, None]) - (b_qdd * sn[:, None])).T @ k.D
+    sw = (sn @ k.W_flat.reshape(npairs, n * n * n)).reshape(n, n, n)  # Σ_p sin φ_p W[p, j, k, i]
+    d_qd = ((qd @ sw) + (qd @ sw.reshape(n, n * n)).reshape(n, n)).T
+    return d_q, d_qd
+
+
 def linear_inertia_matrix(p: TailParameters) -> FloatArray:
     """H(0) [kg m²], the linear model's constant inertia (slide "Tail Rigid Dynamics": c neglected)."""
     k = _coefficients(p)

@@ -1,7 +1,8 @@
 """FMU wrapper: ``TailController`` — computed-torque control with LQR gains from Bryson's rule (REFERENCE A3).
 
-τ = M̂(q)(q̈_ref + K_D ė + K_P e) + ĉ(q, q̇) + Ω̂ q̇ + Θ̂ q with e = q_ref − q (slides "Computed Torque",
-"Controller & Simulation"). The hats are the controller's own model, built from the same physics functions
+τ = M̂(q)(q̈_ref + K_D ė + K_P e) + ĉ(q, q̇) + Ω̂ q̇ + Θ̂ q − d̂ with e = q_ref − q (slides "Computed Torque",
+"Controller & Simulation"); d̂ (``tau_dist``, default 0) is a filter's estimate of the loads the model
+does not know. The hats are the controller's own model, built from the same physics functions
 as the plant and the hydrodynamics FMUs (components/tail/model.py) with its own parameter values;
 ``model_error`` multiplies every mass, inertia and the density in it (the documents' ±25 % tests), and
 ``linear`` selects the linear rigid model (H(0), no Coriolis).
@@ -22,7 +23,10 @@ from biouuv.components.tail.model import TailModel
 from biouuv.components.tail.parameters import DEFAULT_SPEED, N_LINKS
 from biouuv.slave import BiouuvSlave, Var, vector
 
-_INPUTS = (*tuple(f"{n}[{i}]" for n in ("q", "qd", "q_ref", "qd_ref", "qdd_ref") for i in range(1, N_LINKS + 1)), "U")
+_INPUTS = (
+    *tuple(f"{n}[{i}]" for n in ("q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau_dist") for i in range(1, N_LINKS + 1)),
+    "U",
+)
 
 
 class TailController(BiouuvSlave):
@@ -40,6 +44,13 @@ class TailController(BiouuvSlave):
         *vector("q_ref", N_LINKS, "input", unit="rad", description="reference angle of joint {i}"),
         *vector("qd_ref", N_LINKS, "input", unit="rad/s", description="reference rate of joint {i}"),
         *vector("qdd_ref", N_LINKS, "input", unit="rad/s2", description="reference acceleration of joint {i}"),
+        *vector(
+            "tau_dist",
+            N_LINKS,
+            "input",
+            unit="N.m",
+            description="estimated load on joint {i} the model does not know, cancelled (JointKalmanFilter)",
+        ),
         Var("U", "input", DEFAULT_SPEED, "m/s", "forward speed used by the model"),
         *vector("tau", N_LINKS, "output", unit="N.m", depends=_INPUTS, description="actuator torque on joint {i}"),
         *vector("e", N_LINKS, "output", unit="rad", depends=_INPUTS, description="q_ref − q (measured), joint {i}"),
@@ -61,7 +72,7 @@ class TailController(BiouuvSlave):
             "output",
             unit="N.m",
             depends=_INPUTS,
-            description="feed-forward M̂ q̈_ref + ĉ + Ω̂ q̇ + Θ̂ q, joint {i}",
+            description="feed-forward M̂ q̈_ref + ĉ + Ω̂ q̇ + Θ̂ q − tau_dist, joint {i}",
         ),
         Var("kp", "output", 0.0, "1/s2", "proportional gain K_P from the LQR"),
         Var("kd", "output", 0.0, "1/s", "derivative gain K_D from the LQR"),
@@ -81,7 +92,9 @@ class TailController(BiouuvSlave):
         kp, kd = self.gains
         q, qd = self.get("q"), self.get("qd")
         q_ref, qd_ref = self.get("q_ref"), self.get("qd_ref")
-        tau, parts = computed_torque(self.model, q, qd, q_ref, qd_ref, self.get("qdd_ref"), self.get("U"), kp, kd)
+        tau, parts = computed_torque(
+            self.model, q, qd, q_ref, qd_ref, self.get("qdd_ref"), self.get("U"), kp, kd, self.get("tau_dist")
+        )
         self.set("tau", tau)
         self.set("e", q_ref - q)
         self.set("ed", qd_ref - qd)

@@ -27,6 +27,7 @@ TAIL_FMUS = [
     "JointSensor",
     "TorqueDisturbance",
     "SpineWaveLoads",
+    "JointKalmanFilter",
 ]
 
 

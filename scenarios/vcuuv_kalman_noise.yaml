@@ -1,0 +1,101 @@
+name: vcuuv_kalman_noise
+description: >
+  Sensor noise (vcuuv_noise: 20 quantisation levels, seed 1) with a JointKalmanFilter between the sensors and the controller: the controller reads the filter's estimates of q, qd and cancels its estimate of the unknown load (tau_dist). Checks on the true state (plant minus trajectory) from t = 2 s, the design spec required.
+experiment: {start: 0.0, stop: 5.0, step: 0.001}
+components:
+  traj:  {fmu: TailTrajectory}
+  plant: {fmu: TailPlant}
+  hydro: {fmu: TailHydrodynamics, start: {U: {value: 8.0, unit: ft/s}}}
+  sensor: {fmu: JointSensor, parameters: {seed: 1}}
+  kf:    {fmu: JointKalmanFilter, start: {U: {value: 8.0, unit: ft/s}}}
+  ctrl:  {fmu: TailController, start: {U: {value: 8.0, unit: ft/s}}}
+connections:
+  - traj.q[*] -> ctrl.q_ref[*]
+  - traj.qd[*] -> ctrl.qd_ref[*]
+  - traj.qdd[*] -> ctrl.qdd_ref[*]
+  - plant.q[*] -> sensor.q_true[*]
+  - plant.qd[*] -> sensor.qd_true[*]
+  - sensor.q[*] -> kf.q_meas[*]
+  - sensor.qd[*] -> kf.qd_meas[*]
+  - ctrl.tau[*] -> kf.tau[*]
+  - kf.q[*] -> ctrl.q[*]
+  - kf.qd[*] -> ctrl.qd[*]
+  - kf.tau_dist[*] -> ctrl.tau_dist[*]
+  - ctrl.tau[*] -> plant.tau[*]
+  - plant.q[*] -> hydro.q[*]
+  - plant.qd[*] -> hydro.qd[*]
+  - plant.qdd[*] -> hydro.qdd[*]
+  - hydro.tau_hydro[*] -> plant.tau_hydro[*]
+  - hydro.Lambda[*] -> plant.Lambda[*]
+record:
+  - plant.q[*]
+  - plant.qd[*]
+  - traj.q[*]
+  - traj.qd[*]
+  - sensor.q[*]
+  - sensor.qd[*]
+  - kf.q[*]
+  - kf.qd[*]
+  - kf.tau_dist[*]
+  - kf.sigma_q[*]
+  - kf.sigma_qd[*]
+  - kf.sigma_dist[*]
+  - kf.nis
+  - ctrl.tau[*]
+  - ctrl.tau_p[*]
+  - ctrl.tau_d[*]
+  - hydro.mean_thrust
+checks:
+  - name: design_position_error
+    signal: plant.q[*]
+    reference: traj.q[*]
+    after: 2.0
+    max_abs_error: 0.003
+    description: design spec on the true state, max |q - q_ref| from 2 s (0.3 rad caudal max x 1 %)
+  - name: design_velocity_error
+    signal: plant.qd[*]
+    reference: traj.qd[*]
+    after: 2.0
+    mean_abs_error: 0.019
+    description: design spec on the true state, mean |qd - qd_ref| from 2 s
+  - name: position_error
+    signal: plant.q[*]
+    reference: traj.q[*]
+    after: 2.0
+    max_abs_error: 0.01
+  - name: velocity_error
+    signal: plant.qd[*]
+    reference: traj.qd[*]
+    after: 2.0
+    mean_abs_error: 0.1
+  - name: rate_estimate_beats_the_sensor
+    signal: kf.qd[*]
+    reference: plant.qd[*]
+    after: 2.0
+    mean_abs_error: 0.0098
+    description: >
+      mean |estimated - true rate| below the raw rate sensor's own mean error, N*Delta/2 = 10 x 1.953e-3 / 2
+      = 0.0098 rad/s (uniform noise of +-10 levels; quantisation adds a little)
+  - name: mean_thrust
+    signal: hydro.mean_thrust
+    after: 3.0
+    mean_between: [20.0, 35.0]
+    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+plots:
+  - title: Caudal joint angle - true, measured (quantised, noisy), estimated
+    signals: ['plant.q[4]', 'sensor.q[4]', 'kf.q[4]']
+    ylabel: rad
+    file: caudal_angle_estimate.png
+  - title: Caudal joint rate - true, measured, estimated
+    signals: ['plant.qd[4]', 'sensor.qd[4]', 'kf.qd[4]']
+    ylabel: rad/s
+    file: caudal_rate_estimate.png
+  - title: Estimated unknown joint loads (tau_dist)
+    signals: ['kf.tau_dist[*]']
+    ylabel: N·m
+    file: load_estimate.png
+  - title: Joint torques
+    signals: ['ctrl.tau[*]']
+    ylabel: in·lbf
+    scale: 8.850745791327183
+    file: torques_inlbf.png
