@@ -63,7 +63,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .model import TailModel, solve_spd
+from .model import TailModel, solve_spd, steady_torques
 from .parameters import N_LINKS
 from .rigid import inverse_dynamics_jacobians
 from .sensor import Converter
@@ -127,8 +127,7 @@ def unmodelled_load(
     """
     if not 0.0 <= perturbation < 1.0:
         raise ValueError(f"unmodelled_load: perturbation must lie in [0, 1), got {perturbation}")
-    _, q, qd, qdd = trajectory.steady_period(samples)
-    tau = np.array([model.inverse_dynamics(a, b, c, U) for a, b, c in zip(q, qd, qdd, strict=True)])
+    _, _, tau = steady_torques(model, U, trajectory, samples)
     omega_k = 2.0 * np.pi * np.fft.rfftfreq(samples, d=trajectory.period / samples)
     tau_dot = np.fft.irfft(1j * omega_k[:, None] * np.fft.rfft(tau, axis=0), n=samples, axis=0)
     share = perturbation / (1.0 - perturbation)

@@ -16,6 +16,7 @@ from scipy.linalg import lapack
 from .lighthill import DiscreteLighthill
 from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
 from .rigid import inertia_and_coriolis, inertia_matrix, linear_inertia_matrix
+from .trajectory import DEFAULT_TRAJECTORY, ReferenceTrajectory
 
 FloatArray = NDArray[np.float64]
 
@@ -99,3 +100,13 @@ class TailModel:
         """q̈ [rad/s²] from (H + Λ) q̈ = τ_total − c − Ω q̇ − Θ q (τ_total: actuators + external)."""
         tau_in = np.asarray(tau_total, dtype=float) + self.hydro.velocity_position_loads(q, qd, U)
         return self.rigid_acceleration(q, qd, tau_in, self.hydro.Lambda)
+
+
+def steady_torques(
+    model: TailModel, U: float, trajectory: ReferenceTrajectory = DEFAULT_TRAJECTORY, samples: int = 256
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(t [s], q̇_ref [rad/s], τ [N m]) at ``samples`` uniform times over one steady period of ``trajectory``:
+    the torques the actuators must supply (``model``'s inverse dynamics at speed U [m/s]), shapes (n,), (n, 4)."""
+    t, q, qd, qdd = trajectory.steady_period(samples)
+    tau = np.array([model.inverse_dynamics(a, b, c, U) for a, b, c in zip(q, qd, qdd, strict=True)])
+    return t, qd, tau

@@ -28,6 +28,7 @@ TAIL_FMUS = [
     "TorqueDisturbance",
     "SpineWaveLoads",
     "JointKalmanFilter",
+    "HydraulicActuator",
 ]
 
 
