@@ -1,7 +1,8 @@
 name: vcuuv_hydraulic
 description: >
   Nominal tracking (vcuuv_tracking: exact measurements, exact model, design gains K_P 3333, K_D 533) through
-  HydraulicActuator: per joint a servovalve (90-degree phase point 100 Hz, orifice law), two oil chambers
+  HydraulicActuator: per joint a servovalve (90-degree phase point 370 Hz, by Moog's selection rule: 3 x the
+  tail's highest hydraulic mode; orifice law), two oil chambers
   (bulk modulus 100 000 psi), a double-rod cylinder on a crank, leakage, an inner pressure loop; one
   pressure-compensated pump at 3000 psi with an accumulator. Cylinders, valves, pump and accumulator are
   sized for the reference motion's torques on joints 1-3 and the slides' 1000 in-lbf on the caudal joint.
@@ -70,6 +71,47 @@ checks:
     after: 2.0
     mean_abs_error: 0.019
     required: false
+  - name: chamber_a_below_supply
+    signal: act.p_a[*]
+    after: 2.0
+    max: 20684271.88
+    description: chamber 1 of every cylinder below the 3000 psi supply (20.68 MPa); no relief valve needed
+  - name: chamber_b_below_supply
+    signal: act.p_b[*]
+    after: 2.0
+    max: 20684271.88
+    description: chamber 2 of every cylinder below the 3000 psi supply (20.68 MPa)
+  - name: chamber_a_no_cavitation
+    signal: act.p_a[*]
+    after: 2.0
+    min: 0.0
+    description: chamber 1 above the return pressure (gauge 0)
+  - name: chamber_b_no_cavitation
+    signal: act.p_b[*]
+    after: 2.0
+    min: 0.0
+    description: chamber 2 above the return pressure (gauge 0)
+  - name: supply_holds
+    signal: act.p_supply
+    after: 2.0
+    min: 18615844.69
+    description: >
+      the accumulator keeps the supply above 0.9 P_s (18.62 MPa), the lowest working pressure it was sized for,
+      while the pump (1.1 x the mean demand) saturates at the flow peaks
+  - name: spool_within_stroke
+    signal: act.spool[*]
+    after: 2.0
+    max_abs: 1.0
+    required: false
+    description: valve opening |x| <= 1 (a valve at 1 is at its flow limit for the load pressure it sees)
+  - name: hydraulic_efficiency
+    signal: plant.actuator_power
+    denominator: act.power
+    after: 2.0
+    ratio_between: [0.0, 1.0]
+    description: >
+      mean mechanical power at the joints (about 98 W) over the mean hydraulic input power P_sup x pump flow:
+      energy conservation bounds it by 1
 plots:
   - title: Caudal cylinder chamber pressures and supply pressure [MPa]
     signals: ['act.p_a[4]', 'act.p_b[4]', act.p_supply]

@@ -76,10 +76,10 @@ checks:
     signal: kf.qd[*]
     reference: plant.qd[*]
     after: 2.0
-    mean_abs_error: 0.0098
+    mean_abs_error: 0.00977
     description: >
       mean |estimated - true rate| below the raw rate sensor's own mean error, N*Delta/2 = 10 x 1.953e-3 / 2
-      = 0.0098 rad/s (uniform noise of +-10 levels; quantisation adds a little)
+      = 0.00977 rad/s (uniform noise of +-10 levels)
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0

@@ -29,6 +29,8 @@ from biouuv.components.tail.hydraulics import (
     HydraulicActuators,
     HydraulicDesign,
     design_actuators,
+    joint_states,
+    moment_arm,
 )
 from biouuv.components.tail.model import TailModel, steady_torques
 from biouuv.components.tail.parameters import DEFAULT_SPEED, N_LINKS
@@ -113,28 +115,27 @@ class HydraulicActuator(BiouuvSlave):
         design = design_actuators(g("design_torque"), _PERIOD_RATES, DEFAULT_TRAJECTORY.period, base)
         self.actuators = HydraulicActuators(design)
         self.state = self.actuators.initial_state()
-        self.pose = (self.get("q"), self.get("qd"))
+        self.arm = moment_arm(self.get("q"), design)  # of the pose held over the last step (FMU state)
 
     def step(self, t: float, h: float) -> None:
-        self.pose = (self.get("q"), self.get("qd"))
         act = self.actuators
-        act.hold(self.get("tau_cmd"), *self.pose)
+        act.hold(self.get("tau_cmd"), self.get("q"), self.get("qd"))
+        self.arm = act.arm
         n = int(self.get("substeps"))
         self.state = act.integrate(self.state, h, n if n > 0 else None)
 
     def compute_outputs(self, t: float) -> None:
-        act, y = self.actuators, self.state
-        act.hold(self.get("tau_cmd"), *self.pose)  # the pose of the last step: outputs depend on no input
+        act, y = self.actuators, self.state  # outputs depend on the state and the pose of the last step only
         d = act.design
         flows = act.flows(y)
-        n = N_LINKS
-        self.set("tau", act.torque(y))
-        self.set("p_load", y[2 * n : 3 * n] - y[3 * n : 4 * n])
+        joints = joint_states(y)
+        self.set("tau", act.torque(y, self.arm))
+        self.set("p_load", act.load_pressure(y))
         self.set("flow", 0.5 * (flows.q1 - flows.q2))
         self.set("power", float(y[-1] * flows.pump))
-        self.set("p_a", y[2 * n : 3 * n])
-        self.set("p_b", y[3 * n : 4 * n])
-        self.set("spool", y[:n])
+        self.set("p_a", joints[:, 2])
+        self.set("p_b", joints[:, 3])
+        self.set("spool", joints[:, 0])
         self.set("p_supply", float(y[-1]))
         self.set("pump_flow", float(flows.pump))
         self.set("piston_area", np.asarray(d.piston_area))

@@ -186,10 +186,11 @@ def piston_displacement(q: ArrayLike, design: HydraulicDesign) -> FloatArray:
     return cylinder_length(np.zeros(N_LINKS), design) - cylinder_length(q, design)
 
 
-def moment_arm(q: ArrayLike, design: HydraulicDesign) -> FloatArray:
-    """a(q) = dz/dq = r D cos q / L(q) [m/rad] per joint."""
+def moment_arm(q: ArrayLike, design: HydraulicDesign, length: FloatArray | None = None) -> FloatArray:
+    """a(q) = dz/dq = r D cos q / L(q) [m/rad] per joint (``length``: L(q) if already computed)."""
     r, d = np.asarray(design.crank_radius), np.asarray(design.base_distance)
-    return r * d * np.cos(np.asarray(q, dtype=float)) / cylinder_length(q, design)
+    length = cylinder_length(q, design) if length is None else length
+    return r * d * np.cos(np.asarray(q, dtype=float)) / length
 
 
 # ---- sizing ---------------------------------------------------------------------------------------------
@@ -295,13 +296,23 @@ class Flows(NamedTuple):
     pump: float
 
 
-class _Jacobian(NamedTuple):
-    """∂ẏ/∂y in its structure: four 4×4 joint blocks, the joints' column and row of the supply, the corner."""
+class _Evaluation(NamedTuple):
+    """ẏ, the flows and (optionally) the Jacobian's non-constant entries of one state, per joint as floats.
 
-    blocks: FloatArray  # (4, 4, 4): ∂(joint j's rates)/∂(joint j's states)
-    column: FloatArray  # (4, 4): ∂(joint j's rates)/∂P_sup
-    row: FloatArray  # (4, 4): ∂Ṗ_sup/∂(joint j's states)
-    corner: float  # ∂Ṗ_sup/∂P_sup
+    ``blocks[j]`` = (w² du, a₁∂Q₁/∂x, J₂₂, J₂₃, a₂∂Q₂/∂x, J₃₂, J₃₃) of joint j's 4×4 block over (x, ẋ, p₁, p₂),
+    whose other entries are constant (∂ẋ/∂ẋ = 1, ∂ẍ/∂x = −ω_v², ∂ẍ/∂ẋ = −2ζ_vω_v, ∂ẍ/∂p₁ = −w²du,
+    ∂ẍ/∂p₂ = +w²du); ``columns[j]`` = ∂(ṗ₁, ṗ₂)/∂P_sup; ``rows[j]`` = ∂Ṗ_sup/∂(x, p₁, p₂); ``corner`` = ∂Ṗ_sup/∂P_sup.
+    """
+
+    rates: list[float]
+    q1: list[float]
+    q2: list[float]
+    supply: list[float]
+    pump: float
+    blocks: list[tuple[float, ...]]
+    columns: list[tuple[float, float]]
+    rows: list[tuple[float, float, float]]
+    corner: float
 
 
 class HydraulicActuators:
@@ -310,6 +321,8 @@ class HydraulicActuators:
     The inputs held over a step (torque command τ_cmd [N m], joint angles q [rad] and rates q̇ [rad/s]) are
     set with :meth:`hold`; :meth:`rhs` and :meth:`jacobian` are the ODE of the module docstring and its
     exact Jacobian (one-sided at the kinks of the clips and of |x|); :meth:`integrate` advances a state.
+    The per-joint arithmetic is scalar (four joints of a few terms each: Python floats beat numpy's call
+    overhead several times over).
     """
 
     def __init__(self, design: HydraulicDesign) -> None:
@@ -321,6 +334,10 @@ class HydraulicActuators:
         self.gain = d.valve_gain
         self.gain_per_pa = d.pressure_gain / d.supply_pressure  # K_p / P_s
         self.dt2 = d.transition_pressure**2
+        self._k = self.gain.tolist()
+        self._kps = self.gain_per_pa.tolist()
+        self._length0 = cylinder_length(np.zeros(N_LINKS), d)
+        self._half = 0.5 * np.asarray(d.stroke)
         self.hold(np.zeros(N_LINKS), np.zeros(N_LINKS), np.zeros(N_LINKS))
 
     def initial_state(self) -> FloatArray:
@@ -334,17 +351,19 @@ class HydraulicActuators:
         """Inputs for the next step: everything that depends on them alone is computed once here."""
         d = self.design
         q = np.asarray(q, dtype=float)
-        self.arm = moment_arm(q, d)
-        z = piston_displacement(q, d)
-        half = 0.5 * np.asarray(d.stroke)
-        self.stiff1 = d.bulk_modulus / (d.dead_volume + self.area * np.clip(half + z, 0.0, None))  # β/V₁
-        self.stiff2 = d.bulk_modulus / (d.dead_volume + self.area * np.clip(half - z, 0.0, None))  # β/V₂
-        self.motion = self.area * self.arm * np.asarray(qd, dtype=float)  # A ż [m³/s]
+        length = cylinder_length(q, d)
+        self.arm = moment_arm(q, d, length)
+        z = self._length0 - length  # piston_displacement
+        stiff1 = d.bulk_modulus / (d.dead_volume + self.area * np.maximum(self._half + z, 0.0))  # β/V₁
+        stiff2 = d.bulk_modulus / (d.dead_volume + self.area * np.maximum(self._half - z, 0.0))  # β/V₂
+        motion = self.area * self.arm * np.asarray(qd, dtype=float)  # A ż [m³/s]
         p_s = d.supply_pressure
         self.p_cmd = np.clip(np.asarray(tau_cmd, dtype=float) / (self.area * self.arm), -p_s, p_s)
-        need = self.motion + d.leakage * self.p_cmd
+        need = motion + d.leakage * self.p_cmd
         drop = np.maximum(p_s - np.sign(need) * self.p_cmd, 0.1 * p_s)
-        self.x_ff = need / (self.gain * np.sqrt(0.5 * drop))
+        x_ff = need / (self.gain * np.sqrt(0.5 * drop))
+        columns = (stiff1, stiff2, motion, self.p_cmd, x_ff)
+        self._held = list(zip(*(c.tolist() for c in columns), strict=True))
 
     def _pump(self, p_sup: float) -> tuple[float, float]:
         """(Q_p, dQ_p/dP_sup) of the pressure-compensated pump."""
@@ -371,130 +390,163 @@ class HydraulicActuators:
     def command(self, y: FloatArray) -> FloatArray:
         """Valve command u = clip(x_ff + K_p (p_L,cmd − p_L)/P_s, ±1) of the inner pressure loop."""
         s = joint_states(y)
-        return np.clip(self.x_ff + self.gain_per_pa * (self.p_cmd - (s[:, 2] - s[:, 3])), -1.0, 1.0)
+        x_ff = np.array([h[4] for h in self._held])
+        return np.clip(x_ff + self.gain_per_pa * (self.p_cmd - (s[:, 2] - s[:, 3])), -1.0, 1.0)
 
-    def _evaluate(self, y: FloatArray, jacobian: bool) -> tuple[FloatArray, Flows, _Jacobian | None]:
-        """ẏ, the flows, and (if asked) the Jacobian's parts, sharing every intermediate."""
+    def _evaluate(self, y: ArrayLike, jacobian: bool) -> _Evaluation:
+        """ẏ, the flows, and (if asked) the Jacobian's entries, sharing every intermediate (module docstring)."""
         d = self.design
-        s = joint_states(y)
-        x, v, p1, p2 = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
-        p_sup = float(y[_SUPPLY])
+        values = y.tolist() if isinstance(y, np.ndarray) else list(y)
+        p_sup = values[_SUPPLY]
         w = d.omega_v
-        raw_u = self.x_ff + self.gain_per_pa * (self.p_cmd - (p1 - p2))
-        opening = np.clip(x, -1.0, 1.0)
-        fwd = opening >= 0.0
-        dp1 = np.where(fwd, p_sup - p1, p1)  # across the land that feeds / drains chamber 1
-        dp2 = np.where(fwd, p2, p_sup - p2)
-        sq1, sq2 = dp1 * dp1 + self.dt2, dp2 * dp2 + self.dt2
-        r1, r2 = sq1**-0.25, sq2**-0.25
-        ko = self.gain * opening
-        q1, q2 = ko * dp1 * r1, -ko * dp2 * r2
-        leak = d.leakage * (p1 - p2)
-        supply = np.where(fwd, q1, q2)
+        w2, damping, c_l, dt2 = w * w, 2.0 * d.valve_damping * w, d.leakage, self.dt2
+        rates = [0.0] * N_STATES
+        q1s, q2s, supplies, blocks, columns, rows = [], [], [], [], [], []
+        supply_sum = supply_slope = 0.0
+        for j in range(N_LINKS):
+            x, v, p1, p2 = values[4 * j : 4 * j + 4]
+            a1, a2, motion, p_cmd, x_ff = self._held[j]
+            k, kps = self._k[j], self._kps[j]
+            raw_u = x_ff + kps * (p_cmd - (p1 - p2))
+            opening = min(1.0, max(-1.0, x))
+            fwd = opening >= 0.0
+            dp1 = p_sup - p1 if fwd else p1  # across the land that feeds / drains chamber 1
+            dp2 = p2 if fwd else p_sup - p2
+            sq1, sq2 = dp1 * dp1 + dt2, dp2 * dp2 + dt2
+            r1, r2 = 1.0 / math.sqrt(math.sqrt(sq1)), 1.0 / math.sqrt(math.sqrt(sq2))
+            ko = k * opening
+            q1, q2 = ko * dp1 * r1, -ko * dp2 * r2
+            leak = c_l * (p1 - p2)
+            rates[4 * j] = v
+            rates[4 * j + 1] = w2 * (min(1.0, max(-1.0, raw_u)) - x) - damping * v
+            rates[4 * j + 2] = a1 * (q1 - motion - leak)
+            rates[4 * j + 3] = a2 * (q2 + motion + leak)
+            supply = q1 if fwd else q2
+            q1s.append(q1)
+            q2s.append(q2)
+            supplies.append(supply)
+            supply_sum += supply
+            if jacobian:
+                dg1 = (0.5 * dp1 * dp1 + dt2) * r1 / sq1  # g'(Δ) = (Δ²/2 + Δ_t²)/(Δ² + Δ_t²)^(5/4)
+                dg2 = (0.5 * dp2 * dp2 + dt2) * r2 / sq2
+                inside = 1.0 if abs(x) < 1.0 else 0.0
+                dq1_dx, dq2_dx = k * dp1 * r1 * inside, -k * dp2 * r2 * inside
+                sign = -1.0 if fwd else 1.0
+                dq1_dp1, dq2_dp2 = sign * ko * dg1, sign * ko * dg2
+                dq1_ds, dq2_ds = (ko * dg1, 0.0) if fwd else (0.0, -ko * dg2)
+                du = kps if abs(raw_u) < 1.0 else 0.0  # −∂u/∂p₁ = ∂u/∂p₂
+                blocks.append(
+                    (w2 * du, a1 * dq1_dx, a1 * (dq1_dp1 - c_l), a1 * c_l, a2 * dq2_dx, a2 * c_l, a2 * (dq2_dp2 - c_l))
+                )
+                columns.append((a1 * dq1_ds, a2 * dq2_ds))
+                rows.append((dq1_dx, dq1_dp1, 0.0) if fwd else (dq2_dx, 0.0, dq2_dp2))
+                supply_slope += dq1_ds if fwd else dq2_ds
         q_p, dq_p = self._pump(p_sup)
         cap, dcap = self._capacitance(p_sup)
-        net = q_p - float(supply.sum()) - N_LINKS * d.tare_coefficient * p_sup
-        f = np.empty(N_STATES)
-        rates = joint_states(f)
-        rates[:, 0] = v
-        rates[:, 1] = w * w * (np.clip(raw_u, -1.0, 1.0) - x) - 2.0 * d.valve_damping * w * v
-        rates[:, 2] = self.stiff1 * (q1 - self.motion - leak)
-        rates[:, 3] = self.stiff2 * (q2 + self.motion + leak)
-        f[_SUPPLY] = net / cap
-        flows = Flows(q1, q2, supply, q_p)
-        if not jacobian:
-            return f, flows, None
-        dg1 = (0.5 * dp1 * dp1 + self.dt2) * r1 / sq1  # g'(Δ) = (Δ²/2 + Δ_t²)/(Δ² + Δ_t²)^(5/4)
-        dg2 = (0.5 * dp2 * dp2 + self.dt2) * r2 / sq2
-        inside = np.abs(x) < 1.0
-        dq1_dx, dq2_dx = self.gain * dp1 * r1 * inside, -self.gain * dp2 * r2 * inside
-        dq1_dp1 = np.where(fwd, -1.0, 1.0) * ko * dg1
-        dq2_dp2 = np.where(fwd, -1.0, 1.0) * ko * dg2
-        dq1_ds, dq2_ds = np.where(fwd, ko * dg1, 0.0), np.where(fwd, 0.0, -ko * dg2)
-        du = np.where(np.abs(raw_u) < 1.0, self.gain_per_pa, 0.0)  # −∂u/∂p₁ = ∂u/∂p₂
-        c_l, a1, a2 = d.leakage, self.stiff1, self.stiff2
-        blocks = np.zeros((N_LINKS, 4, 4))
-        blocks[:, 0, 1] = 1.0
-        blocks[:, 1, 0] = -w * w
-        blocks[:, 1, 1] = -2.0 * d.valve_damping * w
-        blocks[:, 1, 2] = -w * w * du
-        blocks[:, 1, 3] = w * w * du
-        blocks[:, 2, 0] = a1 * dq1_dx
-        blocks[:, 2, 2] = a1 * (dq1_dp1 - c_l)
-        blocks[:, 2, 3] = a1 * c_l
-        blocks[:, 3, 0] = a2 * dq2_dx
-        blocks[:, 3, 2] = a2 * c_l
-        blocks[:, 3, 3] = a2 * (dq2_dp2 - c_l)
-        column = np.zeros((N_LINKS, 4))
-        column[:, 2], column[:, 3] = a1 * dq1_ds, a2 * dq2_ds
-        row = np.zeros((N_LINKS, 4))
-        row[:, 0] = -np.where(fwd, dq1_dx, dq2_dx) / cap
-        row[:, 2] = -np.where(fwd, dq1_dp1, 0.0) / cap
-        row[:, 3] = -np.where(fwd, 0.0, dq2_dp2) / cap
-        ds = float(np.where(fwd, dq1_ds, dq2_ds).sum())
-        corner = (dq_p - ds - N_LINKS * d.tare_coefficient) / cap - net * dcap / cap**2
-        return f, flows, _Jacobian(blocks, column, row, corner)
+        net = q_p - supply_sum - N_LINKS * d.tare_coefficient * p_sup
+        rates[_SUPPLY] = net / cap
+        corner = 0.0
+        if jacobian:
+            rows = [(-a / cap, -b / cap, -c / cap) for a, b, c in rows]
+            corner = (dq_p - supply_slope - N_LINKS * d.tare_coefficient) / cap - net * dcap / cap**2
+        return _Evaluation(rates, q1s, q2s, supplies, q_p, blocks, columns, rows, corner)
 
     def rhs(self, y: FloatArray) -> FloatArray:
         """ẏ for the held inputs (module docstring)."""
-        return self._evaluate(y, jacobian=False)[0]
+        return np.array(self._evaluate(y, jacobian=False).rates)
 
     def flows(self, y: FloatArray) -> Flows:
         """The valve, supply and pump flows of a state."""
-        return self._evaluate(y, jacobian=False)[1]
+        e = self._evaluate(y, jacobian=False)
+        return Flows(np.array(e.q1), np.array(e.q2), np.array(e.supply), e.pump)
 
     def jacobian(self, y: FloatArray) -> FloatArray:
-        """∂ẏ/∂y as a dense (17, 17) matrix (the integrator uses its block structure instead)."""
-        parts = self._evaluate(y, jacobian=True)[2]
-        assert parts is not None
+        """∂ẏ/∂y as a dense (17, 17) matrix (the integrator uses its structure instead)."""
+        e = self._evaluate(y, jacobian=True)
+        d = self.design
+        w = d.omega_v
         jac = np.zeros((N_STATES, N_STATES))
-        for j in range(N_LINKS):
-            rows = slice(4 * j, 4 * j + 4)
-            jac[rows, rows] = parts.blocks[j]
-            jac[rows, _SUPPLY] = parts.column[j]
-            jac[_SUPPLY, rows] = parts.row[j]
-        jac[_SUPPLY, _SUPPLY] = parts.corner
+        for j, (w2du, b1, j22, j23, b2, j32, j33) in enumerate(e.blocks):
+            x, v, p1, p2 = 4 * j, 4 * j + 1, 4 * j + 2, 4 * j + 3
+            jac[x, v] = 1.0
+            jac[v, x], jac[v, v], jac[v, p1], jac[v, p2] = -w * w, -2.0 * d.valve_damping * w, -w2du, w2du
+            jac[p1, x], jac[p1, p1], jac[p1, p2] = b1, j22, j23
+            jac[p2, x], jac[p2, p1], jac[p2, p2] = b2, j32, j33
+            jac[p1, _SUPPLY], jac[p2, _SUPPLY] = e.columns[j]
+            jac[_SUPPLY, x], jac[_SUPPLY, p1], jac[_SUPPLY, p2] = e.rows[j]
+        jac[_SUPPLY, _SUPPLY] = e.corner
         return jac
 
     def substeps(self, h: float) -> int:
         """Sub-steps for a step h: each at most 1/ω_v (accuracy of the spool dynamics; ROS2 is stable at any)."""
         return max(1, math.ceil(h * self.design.omega_v))
 
-    def integrate(self, y: FloatArray, h: float, substeps: int | None = None) -> FloatArray:
-        """y at t + h by ROS2 (module docstring) with the inputs held; ``substeps`` default :meth:`substeps`.
+    def _linear_solver(self, e: _Evaluation, s: float):
+        """A solver of (I − s J) k = r for the Jacobian of ``e``, by elimination in its structure: per joint
+        ẋ's row gives k_x = r_x + s k_v, ẍ's row k_v in terms of (k₁, k₂), the pressure rows a 2×2 system
+        whose solution is affine in the supply's k_s, and the supply row k_s (the Schur complement)."""
+        d = self.design
+        w = d.omega_v
+        sw2, s_damp = s * w * w, s * 2.0 * d.valve_damping * w
+        d1 = 1.0 + s_damp + s * sw2
+        factors = []
+        rest = 1.0 - s * e.corner
+        for (w2du, b1, j22, j23, b2, j32, j33), (c1, c2), (rx, r1, r2) in zip(e.blocks, e.columns, e.rows, strict=True):
+            g = s * w2du / d1  # k_v = (r_v − s w² r_x)/d1 − g (k₁ − k₂)
+            h = s * g  # k_x = X₀ − h (k₁ − k₂)
+            m11, m12 = 1.0 - s * j22 + s * b1 * h, -s * j23 - s * b1 * h
+            m21, m22 = -s * j32 + s * b2 * h, 1.0 - s * j33 - s * b2 * h
+            det = m11 * m22 - m12 * m21
+            f1, f2 = s * c1, s * c2  # the k_s column of the 2×2 system
+            beta1, beta2 = (m22 * f1 - m12 * f2) / det, (m11 * f2 - m21 * f1) / det
+            beta_x = -h * (beta1 - beta2)
+            rest -= s * (rx * beta_x + r1 * beta1 + r2 * beta2)
+            factors.append((g, h, m11, m12, m21, m22, det, beta1, beta2, beta_x, b1, b2, rx, r1, r2))
 
-        Each stage solves (I − γ dt J) k = r by block elimination: the four joint blocks inverted at once, the
-        supply pressure from the Schur complement.
+        def solve(r: list[float]) -> list[float]:
+            alphas, acc = [], r[_SUPPLY]
+            for j, (_, h, m11, m12, m21, m22, det, _, _, _, b1, b2, rx, r1, r2) in enumerate(factors):
+                r_x, r_v, r_1, r_2 = r[4 * j : 4 * j + 4]
+                x0 = r_x + s * (r_v - sw2 * r_x) / d1
+                e1, e2 = r_1 + s * b1 * x0, r_2 + s * b2 * x0
+                a1, a2 = (m22 * e1 - m12 * e2) / det, (m11 * e2 - m21 * e1) / det
+                ax = x0 - h * (a1 - a2)
+                alphas.append((ax, a1, a2, r_v, r_x))
+                acc += s * (rx * ax + r1 * a1 + r2 * a2)
+            k_s = acc / rest
+            out = [0.0] * N_STATES
+            for j, ((ax, a1, a2, r_v, r_x), f) in enumerate(zip(alphas, factors, strict=True)):
+                g, beta1, beta2, beta_x = f[0], f[7], f[8], f[9]
+                k1, k2 = a1 + beta1 * k_s, a2 + beta2 * k_s
+                out[4 * j] = ax + beta_x * k_s
+                out[4 * j + 1] = (r_v - sw2 * r_x) / d1 - g * (k1 - k2)
+                out[4 * j + 2], out[4 * j + 3] = k1, k2
+            out[_SUPPLY] = k_s
+            return out
+
+        return solve
+
+    def integrate(self, y: FloatArray, h: float, substeps: int | None = None) -> FloatArray:
+        """y at t + h by ROS2 (module docstring) with the inputs held; ``substeps`` default :meth:`substeps`:
+
+        (I − γ dt J) k₁ = f(y),  (I − γ dt J) k₂ = f(y + dt k₁) − 2 k₁,  y ← y + dt (3/2 k₁ + 1/2 k₂)
         """
         n = self.substeps(h) if substeps is None else int(substeps)
         dt = h / n
-        scale = ROS2_GAMMA * dt
-        eye = np.eye(4)
+        state = y.tolist()
         for _ in range(n):
-            f, _, parts = self._evaluate(y, jacobian=True)
-            assert parts is not None
-            inv = np.linalg.inv(eye - scale * parts.blocks)  # (4, 4, 4)
-            row = -scale * parts.row
-            inv_col = np.einsum("jab,jb->ja", inv, -scale * parts.column)
-            schur = 1.0 - scale * parts.corner - float(np.sum(row * inv_col))
+            e = self._evaluate(state, jacobian=True)
+            solve = self._linear_solver(e, ROS2_GAMMA * dt)
+            k1 = solve(e.rates)
+            mid = self._evaluate([a + dt * b for a, b in zip(state, k1, strict=True)], jacobian=False).rates
+            k2 = solve([a - 2.0 * b for a, b in zip(mid, k1, strict=True)])
+            state = [a + dt * (1.5 * b + 0.5 * c) for a, b, c in zip(state, k1, k2, strict=True)]
+        return np.array(state)
 
-            def solve(r: FloatArray, inv=inv, row=row, inv_col=inv_col, schur=schur) -> FloatArray:
-                inv_r = np.einsum("jab,jb->ja", inv, joint_states(r))
-                k_sup = (r[_SUPPLY] - float(np.sum(row * inv_r))) / schur
-                out = np.empty(N_STATES)
-                joint_states(out)[:] = inv_r - inv_col * k_sup
-                out[_SUPPLY] = k_sup
-                return out
-
-            k1 = solve(f)
-            k2 = solve(self._evaluate(y + dt * k1, jacobian=False)[0] - 2.0 * k1)
-            y = y + dt * (1.5 * k1 + 0.5 * k2)
-        return y
-
-    def torque(self, y: FloatArray) -> FloatArray:
-        """τ = A (p₁ − p₂) a(q) [N m] at the held pose."""
+    def torque(self, y: FloatArray, arm: FloatArray | None = None) -> FloatArray:
+        """τ = A (p₁ − p₂) a(q) [N m] with the moment arms ``arm`` (default: those of the held pose)."""
         s = joint_states(y)
-        return self.area * (s[:, 2] - s[:, 3]) * self.arm
+        return self.area * (s[:, 2] - s[:, 3]) * (self.arm if arm is None else arm)
 
     def load_pressure(self, y: FloatArray) -> FloatArray:
         """p_L = p₁ − p₂ [Pa] per joint."""

@@ -138,10 +138,10 @@ def test_pressure_loop_has_its_designed_crossover_and_phase_margin():
     act = HydraulicActuators(d)
     act.hold(np.zeros(4), np.zeros(4), np.zeros(4))
     y = _state(act, 1e-4, 0.5 * d.supply_pressure, 0.5 * d.supply_pressure)  # just open: the forward lands
-    blocks = act._evaluate(y, jacobian=True)[2].blocks
+    jac = act.jacobian(y)
     w2 = d.omega_v**2
     for j in range(4):
-        a = blocks[j].copy()
+        a = jac[4 * j : 4 * j + 4, 4 * j : 4 * j + 4].copy()
         a[1, 2] = a[1, 3] = 0.0  # open the loop: u is the input
         b = np.array([0.0, w2, 0.0, 0.0])
         c = np.array([0.0, 0.0, 1.0, -1.0]) * act.gain_per_pa[j]  # the feedback signal K_p p_L / P_s
