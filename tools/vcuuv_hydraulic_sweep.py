@@ -1,7 +1,7 @@
 """Valve-bandwidth study of the tail through hydraulics: where the tracking spec is lost.
 
 Runs ``biouuv sweep scenarios/vcuuv_hydraulic.yaml --param act.valve_bandwidth=LO:HI:N`` (Dask, local cluster)
-over each grid given (default: 50–400 Hz in 25 Hz steps, and 450–1000 Hz in 110 Hz steps), then reads every
+over each grid given (default: 50–400 Hz in 50 Hz steps, and 500, 750, 1000 Hz: the README's figure), then reads every
 ``sweep.csv`` and writes into OUT (default ``results/vcuuv_hydraulic_sweep/``):
 
 - ``bandwidth.png``: per joint, max |q − q_ref| and mean |q̇ − q̇_ref| from t = 2 s against the valve's 90°
@@ -10,7 +10,7 @@ over each grid given (default: 50–400 Hz in 25 Hz steps, and 450–1000 Hz in 
 - ``bandwidth.md``: the same as a table, and the lowest bandwidth from which every faster valve meets each
   spec.
 
-    python tools/vcuuv_hydraulic_sweep.py [--grid 50:400:15 --grid 450:1000:6] [--workers 2] [--no-run] [--out DIR]
+    python tools/vcuuv_hydraulic_sweep.py [--grid 50:400:8 --grid 500:1000:3] [--workers 2] [--no-run] [--out DIR]
 """
 
 from __future__ import annotations
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    grids = args.grid or ["50:400:15", "450:1000:6"]
+    grids = args.grid or ["50:400:8", "500:1000:3"]
     tables = sorted(out.glob("sweep_*/sweep.csv")) if args.no_run else run_sweeps(grids, out, args.workers)
     rows = read_rows(tables)
     text = table(rows)

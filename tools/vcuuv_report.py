@@ -78,6 +78,17 @@ def errors(data: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {"max_e": np.abs(e).max(axis=0), "mean_ed": np.abs(ed).mean(axis=0)}
 
 
+def _finish(fig, bottom_axes, title: str, path: Path) -> Path:
+    """Label the bottom row's time axes, title, save at 90 dpi and close."""
+    for ax in bottom_axes:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def figure(case: str, label: str, data: dict[str, np.ndarray], out: Path) -> Path:
     t = data["time"]
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
@@ -103,14 +114,7 @@ def figure(case: str, label: str, data: dict[str, np.ndarray], out: Path) -> Pat
     axes[0, 0].axhline(SPEC[0], color="k", ls="--", lw=0.7)
     axes[0, 0].axhline(-SPEC[0], color="k", ls="--", lw=0.7)
     axes[0, 0].legend(fontsize=7, ncol=4)
-    for ax in axes[1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle(f"VCUUV tail — {label}")
-    fig.tight_layout()
-    path = out / f"{case}.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _finish(fig, axes[1], f"VCUUV tail — {label}", out / f"{case}.png")
 
 
 def estimate_figure(case: str, data: dict[str, np.ndarray], out: Path, zoom: float = 4.5) -> Path:
@@ -142,14 +146,7 @@ def estimate_figure(case: str, data: dict[str, np.ndarray], out: Path, zoom: flo
     axes[1, 2].set_title("normalised innovation squared", fontsize=9)
     axes[1, 2].set_ylim(0, 40)
     axes[1, 2].legend(fontsize=7)
-    for ax in axes[1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle(f"VCUUV tail — {case}: JointKalmanFilter")
-    fig.tight_layout()
-    path = out / f"{case}_estimate.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _finish(fig, axes[1], f"VCUUV tail — {case}: JointKalmanFilter", out / f"{case}_estimate.png")
 
 
 def actuator_figure(data: dict[str, np.ndarray], out: Path) -> Path:
@@ -174,14 +171,7 @@ def actuator_figure(data: dict[str, np.ndarray], out: Path) -> Path:
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6)
-    for ax in axes[1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle("VCUUV tail through HydraulicActuator")
-    fig.tight_layout()
-    path = out / "vcuuv_hydraulic_actuators.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _finish(fig, axes[1], "VCUUV tail through HydraulicActuator", out / "vcuuv_hydraulic_actuators.png")
 
 
 def _verdicts(err: dict[str, np.ndarray]) -> tuple[bool, bool]:

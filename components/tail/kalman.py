@@ -48,8 +48,8 @@ controller's limits — as maxima — the per-sample change is bounded by the la
 
 with τ̂ the inverse dynamics of the filter's own model over one steady period of the reference trajectory
 (:func:`unmodelled_load`; default model, 8 ft/s: 545, 431, 262, 105 N m/s). Nothing here is fitted to
-the scenarios' results; README "Kalman filter" lists where they land for Q_d from ×0.1 to ×30 of this
-value, including the root-mean-square reading with ε instead of ε/(1 − ε) (×0.28), which is too slow.
+the scenarios' results; README "Kalman filter" lists where they land for ε from 0.05 to 0.75 (Q_d × 0.025
+to × 81), including ε = 0.15 (× 0.28, the root-mean-square reading with ε instead of ε/(1 − ε)), too slow.
 
 The update is the Joseph form, P⁺ = (I − KH) P⁻ (I − KH)ᵀ + K R Kᵀ, which keeps P symmetric positive
 definite. :meth:`TailKalmanFilter.correct` and :meth:`~TailKalmanFilter.predict` are pure functions of an

@@ -230,14 +230,77 @@ def rigid_timing(repeats: int = 20000, params: TailParameters = DEFAULT_TAIL) ->
     return {name: 1e6 * min(timeit.repeat(fn, number=repeats, repeat=5)) / repeats for name, fn in cases.items()}
 
 
+def hydraulic_sizing(U: float = DEFAULT_SPEED) -> dict[str, Any]:
+    """The actuator sizing for both torque figures (:func:`.hydraulics.design_actuators`): our estimates on
+    every joint, and the slides' 1000 in·lbf on the caudal joint (the FMU's default), per joint and overall."""
+    from .hydraulics import (
+        LITRE_PER_MINUTE,
+        SLIDES_CAUDAL_TORQUE,
+        design_actuators,
+        hydraulic_modes,
+        moment_arm,
+        selected_valve_bandwidth,
+    )
+    from .model import steady_torques
+
+    model = TailModel()
+    _, rates, tau = steady_torques(model, U)
+    estimate = np.abs(tau).max(axis=0)
+    mass = model.mass_matrix(np.zeros(4))
+    out: dict[str, Any] = {}
+    for label, torques in (("estimates", estimate), ("slides caudal", np.r_[estimate[:3], SLIDES_CAUDAL_TORQUE])):
+        d = design_actuators(torques, rates, DEFAULT_TRAJECTORY.period)
+        area = np.asarray(d.piston_area)
+        out[label] = {
+            "torque_inlbf": [float(to_inch_pound(t)) for t in torques],
+            "area_mm2": (area * 1e6).tolist(),
+            "bore_mm": (np.sqrt(4.0 * area / np.pi) * 1e3).tolist(),  # a solid piston of that area
+            "arm_mm": (moment_arm(np.zeros(4), d) * 1e3).tolist(),
+            "stroke_mm": (np.asarray(d.stroke) * 1e3).tolist(),
+            "rated_flow_lpm": (np.asarray(d.rated_flow) / LITRE_PER_MINUTE).tolist(),
+            "modes_hz": hydraulic_modes(d, mass).tolist(),
+            "valve_bandwidth_rule_hz": selected_valve_bandwidth(d, mass),
+            "pump_lpm": d.pump_flow / LITRE_PER_MINUTE,
+            "pump_power_w": d.pump_flow * d.supply_pressure,
+            "accumulator_ml": d.accumulator_volume * 1e6,
+            "precharge_mpa": d.accumulator_precharge / 1e6,
+        }
+    return out
+
+
+def format_hydraulic_sizing(r: dict[str, Any]) -> str:
+    lines = ["Hydraulic actuator sizing (Moog's procedure; components/tail/hydraulics.py)"]
+    for label, d in r.items():
+        lines.append(f"  design torques: {label}")
+        lines.append(_row("    torque [in·lbf]", d["torque_inlbf"]))
+        for key, name in (
+            ("area_mm2", "piston area [mm²]"),
+            ("bore_mm", "bore, solid piston [mm]"),
+            ("arm_mm", "moment arm a(0) [mm]"),
+            ("stroke_mm", "stroke [mm]"),
+            ("rated_flow_lpm", "rated flow [L/min]"),
+            ("modes_hz", "hydraulic modes [Hz]"),
+        ):
+            lines.append(_row(f"    {name}", d[key], "{:9.2f}"))
+        lines.append(
+            f"    valve by 3 × the highest mode {d['valve_bandwidth_rule_hz']:.1f} Hz; pump {d['pump_lpm']:.2f} L/min "
+            f"({d['pump_power_w']:.0f} W at P_s); accumulator {d['accumulator_ml']:.2f} mL, precharge "
+            f"{d['precharge_mpa']:.2f} MPa"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: print the report (``--speed`` in m/s overrides U)."""
     parser = argparse.ArgumentParser(description="VCUUV tail model numbers beside REFERENCE.md")
     parser.add_argument("--speed", type=float, default=DEFAULT_SPEED, help="forward speed U [m/s]")
     parser.add_argument("--samples", type=int, default=720, help="samples per period")
     parser.add_argument("--timing", action="store_true", help="also time the rigid-dynamics calls")
+    parser.add_argument("--hydraulics", action="store_true", help="also size the hydraulic actuators")
     args = parser.parse_args(argv)
     print(format_report(tail_report(U=args.speed, samples=args.samples)))
+    if args.hydraulics:
+        print("\n" + format_hydraulic_sizing(hydraulic_sizing(args.speed)))
     if args.timing:
         print("\nTiming (best of 5, µs per call)")
         for name, us in rigid_timing().items():

@@ -211,7 +211,7 @@ def _torque_errors(act, y0, inputs, reference, substeps) -> list[float]:
 
 def test_pressure_dynamics_are_stiff_near_stall_and_ros2_stays_stable_at_any_substep():
     """Near stall the chambers relax through the laminar end of the orifice law: the Jacobian's spectral
-    radius times the 1 ms step exceeds 28, ten times the stability limit of explicit RK4 (2.8). ROS2 is
+    radius times the 1 ms step exceeds 28 (measured 64), ten times the stability limit of explicit RK4. ROS2 is
     L-stable: at one sub-step per step it stays within 2 % of the design torque of Radau's solution over 10
     ms, and the error falls as the sub-steps shrink (measured 1.6 %, 0.74 %, 0.37 % at 1, 2, 3)."""
     act = HydraulicActuators(_design())

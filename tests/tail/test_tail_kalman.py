@@ -197,18 +197,23 @@ def _chi2_band(dof: int, runs: int, level: float = 0.95) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+def _share_inside(average: np.ndarray, dof: int, runs: int) -> tuple[float, bool]:
+    """(share of the steps whose run-average lies in its 95 % χ² band, whether the overall mean does)."""
+    lo, hi = _chi2_band(dof, runs)
+    inside = float(np.mean((average >= lo) & (average <= hi)))
+    print(f"dof {dof}: mean {average.mean():.3f}, {inside:.1%} of the steps in [{lo:.2f}, {hi:.2f}]")
+    return inside, bool(lo <= average.mean() <= hi)
+
+
 def test_filter_is_consistent_on_the_linear_tail_with_gaussian_noise():
     """The textbook test (Bar-Shalom et al. 2001, §5.4.2): 30 runs × 200 steps; the run-averaged NEES at each
     step is χ²(12·30)/30 if the filter is consistent — about 95 % of the steps inside the 95 % band
     [10.3, 13.8]; the same for NIS with 8 degrees of freedom."""
     avg_nees, avg_nis = _monte_carlo(linear=True, sensor="gaussian", runs=30, steps=200, t0=0.0)
-    lo, hi = _chi2_band(12, 30)
-    inside = np.mean((avg_nees >= lo) & (avg_nees <= hi))
-    print(f"NEES: mean {avg_nees.mean():.3f}, {inside:.1%} of the steps in [{lo:.2f}, {hi:.2f}]")
-    assert inside >= 0.9, (inside, avg_nees.mean())
-    assert lo <= avg_nees.mean() <= hi
-    lo8, hi8 = _chi2_band(8, 30)
-    assert np.mean((avg_nis >= lo8) & (avg_nis <= hi8)) >= 0.9
+    inside, mean_ok = _share_inside(avg_nees, 12, 30)
+    assert inside >= 0.9 and mean_ok
+    inside, mean_ok = _share_inside(avg_nis, 8, 30)
+    assert inside >= 0.9 and mean_ok
 
 
 def test_filter_is_consistent_on_the_nonlinear_tail_with_the_real_quantised_sensors():
@@ -216,21 +221,17 @@ def test_filter_is_consistent_on_the_nonlinear_tail_with_the_real_quantised_sens
     JointSensor's converters (uniform dither, rounding): R derived from the quantisation step and the noise
     levels keeps the NEES in its band. 10 runs × 150 steps."""
     avg_nees, _ = _monte_carlo(linear=False, sensor="converters", runs=10, steps=150, t0=2.0)
-    lo, hi = _chi2_band(12, 10)
-    inside = np.mean((avg_nees >= lo) & (avg_nees <= hi))
-    print(f"NEES: mean {avg_nees.mean():.3f}, {inside:.1%} of the steps in [{lo:.2f}, {hi:.2f}]")
-    assert inside >= 0.9, (inside, avg_nees.mean())
-    assert lo <= avg_nees.mean() <= hi
+    inside, mean_ok = _share_inside(avg_nees, 12, 10)
+    assert inside >= 0.9 and mean_ok
 
 
 @pytest.mark.parametrize("r_scale", [0.5, 3.0], ids=["R_halved", "R_from_the_noise_bound"])
 def test_the_consistency_test_rejects_a_misderived_measurement_noise(r_scale):
     """The test can fail: R halved, or taken as (NΔ)² (the noise bound read as σ: 3× too large), puts the
-    average NEES far outside the band (measured 19.9 and 6.0 against [9.2, 15.2] at 10 runs)."""
+    average NEES far outside the band (measured 19.2 and 6.0 against [9.2, 15.2] at 10 runs)."""
     avg_nees, _ = _monte_carlo(linear=True, sensor="gaussian", runs=10, steps=100, t0=0.0, r_scale=r_scale)
-    lo, hi = _chi2_band(12, 10)
-    assert not lo <= avg_nees.mean() <= hi
-    assert np.mean((avg_nees >= lo) & (avg_nees <= hi)) < 0.2
+    inside, mean_ok = _share_inside(avg_nees, 12, 10)
+    assert inside < 0.2 and not mean_ok
 
 
 def test_a_constant_unknown_load_is_estimated_and_cancelled():
