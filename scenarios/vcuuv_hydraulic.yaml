@@ -35,6 +35,8 @@ record:
   - traj.q[*]
   - traj.qd[*]
   - ctrl.tau[*]
+  - ctrl.tau_p[*]
+  - ctrl.tau_d[*]
   - act.tau[*]
   - act.p_load[*]
   - act.p_a[*]
