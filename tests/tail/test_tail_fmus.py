@@ -27,6 +27,8 @@ TAIL_FMUS = [
     "JointSensor",
     "TorqueDisturbance",
     "SpineWaveLoads",
+    "JointKalmanFilter",
+    "HydraulicActuator",
 ]
 
 
