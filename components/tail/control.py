@@ -16,6 +16,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .lighthill import NO_BASE_MOTION, BaseMotion
 from .model import TailModel
 
 FloatArray = NDArray[np.float64]
@@ -83,16 +84,18 @@ def computed_torque(
     U: float,
     kp: float | ArrayLike,
     kd: float | ArrayLike,
+    base: BaseMotion = NO_BASE_MOTION,
 ) -> tuple[FloatArray, TorqueParts]:
     """Computed-torque law (REFERENCE A3) from the measured (q, q̇); returns (τ [N m], parts).
 
-    ``kp``, ``kd`` are scalars or per-joint arrays (4,) [1/s², 1/s].
+    ``kp``, ``kd`` are scalars or per-joint arrays (4,) [1/s², 1/s]. ``base``: the free hull's motion at joint 1
+    (its velocities; the model's bias then holds their loads, :meth:`.model.TailModel.mass_matrix_and_bias`).
     """
     q = np.asarray(q, dtype=float)
     qd = np.asarray(qd, dtype=float)
     e = np.asarray(q_ref, dtype=float) - q
     ed = np.asarray(qd_ref, dtype=float) - qd
-    m, bias = model.mass_matrix_and_bias(q, qd, U)
+    m, bias = model.mass_matrix_and_bias(q, qd, U, base)
     prop = m @ (np.asarray(kp, dtype=float) * e)
     der = m @ (np.asarray(kd, dtype=float) * ed)
     ff = m @ np.asarray(qdd_ref, dtype=float) + bias

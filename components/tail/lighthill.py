@@ -28,6 +28,12 @@ P̄ = ⟨q̇ᵀ(Ω q̇ + Θ q)⟩ = U m_a(L) ⟨w h_t⟩_L (the antisymmetric pa
 −U² ∫ m_a J'J'ᵀ stiffness and Λ store energy only); Froude efficiency η = T̄ U / P̄, and
 P̄ − T̄ U = ½ U m_a(L) ⟨w²⟩_L ≥ 0 (kinetic energy left in the wake).
 
+On a moving hull (the free-swimming vehicle, :class:`BaseMotion`; README "VCUUV free swimming") every strip also
+moves laterally with the hull, V(x) = v + ω x (v the lateral velocity of joint 1, ω the yaw rate about z):
+w = J q̇ + U J' q + V. The extra joint loads are :meth:`DiscreteLighthill.base_motion_loads`; the whole tail's
+lateral impulse, the strips' added mass for the hull's motion and the trailing-edge loads are what the hull
+needs (:meth:`DiscreteLighthill.relative_impulse`, ``base_added_mass``, :meth:`DiscreteLighthill.bridge_loads`).
+
 Continuous model: the same strip force on the smooth spine wave y = (c1 x + c2 x²) sin(kx − ωt)
 (:class:`SpineWave`), joint torques Q_j = ∫_{X_j}^{L} f (x − X_j) dx (slide notes #16: "integrate
 force × x dx to find torque on each link").
@@ -110,6 +116,31 @@ class PeriodMeans(NamedTuple):
 
 
 # ---- discrete linkage model -----------------------------------------------------------------------
+class BaseMotion(NamedTuple):
+    """Motion of the base (the hull at joint 1) in the tail frame, for the free-swimming vehicle.
+
+    The hull's sway and yaw move every tail strip laterally by V(x) = v + ω x (x aft of joint 1), so the
+    water sees w = ∂h/∂t + U ∂h/∂x + V(x) (recoil). ``accel`` and ``alpha`` are the rates of v and ω seen
+    in the hull's frame (the lateral added mass of a strip responds to them; README "VCUUV free swimming").
+    """
+
+    velocity: float = 0.0  # v: lateral velocity of joint 1 [m/s]
+    rate: float = 0.0  # ω: yaw rate about the tail's z axis (the sense of q) [rad/s]
+    accel: float = 0.0  # dv/dt [m/s²]
+    alpha: float = 0.0  # dω/dt [rad/s²]
+
+
+NO_BASE_MOTION = BaseMotion()
+
+
+class BridgeLoads(NamedTuple):
+    """What the tail's water does to the vehicle beyond the strips' impulse (tail frame, at joint 1)."""
+
+    thrust: float  # Lighthill thrust m_a(L)(h_t w − ½w²) at the TE, forward [N]
+    side_force: float  # TE shedding force −U m_a(L) w(L) [N] (lateral, y)
+    moment: float  # moment about joint 1 (z up) of the two, acting at the TE (L, y_TE) [N m]
+
+
 class HydroLoads(NamedTuple):
     """One state's hydrodynamic loads (:meth:`DiscreteLighthill.loads`)."""
 
@@ -156,6 +187,15 @@ class DiscreteLighthill:
         self._arm_joint = np.maximum(self.joint_positions[:, None] - self.joint_positions[None, :], 0.0)
         self._slope_joint_upstream = (self.joint_positions[:, None] > self.joint_positions[None, :]).astype(float)
         self._speed_cache: tuple[float, FloatArray, FloatArray] = (math.nan, self.Omega1, self.Theta2)
+        # strip integrals for the base's motion: ∫ m_a J, ∫ m_a J', ∫ m_a x J' (each (4,)) and ∫ m_a x^n, n = 0..2
+        self.lambda0: FloatArray = (w * ma) @ j
+        self.mu0: FloatArray = (w * ma) @ jp
+        self.mu1: FloatArray = (w * ma * x) @ jp
+        self.base_added_mass: tuple[float, float, float] = (
+            float(np.sum(w * ma)),
+            float(np.sum(w * ma * x)),
+            float(np.sum(w * ma * x * x)),
+        )
 
     # -- strip properties
     def added_mass_per_length(self, x: ArrayLike) -> FloatArray:
@@ -196,26 +236,33 @@ class DiscreteLighthill:
         """Q = −(Λ q̈ + Ω q̇ + Θ q) [N m], the generalised hydrodynamic joint torques (all three terms)."""
         return self.added_mass_loads(qdd) + self.velocity_position_loads(q, qd, U)
 
-    def loads(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> HydroLoads:
+    def loads(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float, base: BaseMotion = NO_BASE_MOTION
+    ) -> HydroLoads:
         """Everything the hydrodynamics FMU publishes for one state, each formula evaluated once:
-        the same values as :meth:`velocity_position_loads`, :meth:`joint_loads`, :meth:`thrust`,
-        :meth:`power` and :meth:`link_lateral_forces` (the hull force is their sum, the fin's is link 4's,
-        the hull yaw moment is the joint-1 load)."""
+        the same values as :meth:`velocity_position_loads` (+ :meth:`base_motion_loads`), :meth:`joint_loads`,
+        :meth:`thrust`, :meth:`power` and :meth:`link_lateral_forces` (the hull force is their sum, the fin's
+        is link 4's, the hull yaw moment is the joint-1 load)."""
         q = np.asarray(q, dtype=float)
         qd = np.asarray(qd, dtype=float)
         vp = self.velocity_position_loads(q, qd, U)
+        if base != NO_BASE_MOTION:
+            vp = vp + self.base_motion_loads(U, base)
         total = vp + self.added_mass_loads(qdd)
-        ht, _, w = self.trailing_edge_kinematics(q, qd, U)
+        ht, _, w = self.trailing_edge_kinematics(q, qd, U, base)
         thrust = float(self.added_mass_te * (ht * w - 0.5 * w * w))
         power = float(-(qd @ vp))
-        return HydroLoads(vp, total, thrust, power, self.link_lateral_forces(q, qd, qdd, U))
+        return HydroLoads(vp, total, thrust, power, self.link_lateral_forces(q, qd, qdd, U, base))
 
     # -- kinematics at the trailing edge
-    def trailing_edge_kinematics(self, q: ArrayLike, qd: ArrayLike, U: float) -> tuple[FloatArray, ...]:
-        """(h_t, h_x, w) at x = L: lateral velocity J(L)·q̇ [m/s], slope θ_L = Σ q [rad], w [m/s]."""
+    def trailing_edge_kinematics(
+        self, q: ArrayLike, qd: ArrayLike, U: float, base: BaseMotion = NO_BASE_MOTION
+    ) -> tuple[FloatArray, ...]:
+        """(h_t, h_x, w) at x = L: lateral velocity J(L)·q̇ (+ v + ω L of the base) [m/s], slope θ_L = Σ q
+        [rad] relative to the hull, w = h_t + U θ_L [m/s]."""
         q = np.asarray(q, dtype=float)
         qd = np.asarray(qd, dtype=float)
-        ht = qd @ self.arm_te
+        ht = qd @ self.arm_te + (base.velocity + base.rate * self.length)
         hx = q.sum(axis=-1)
         return ht, hx, ht + U * hx
 
@@ -251,13 +298,15 @@ class DiscreteLighthill:
         return PeriodMeans(t_mean, p_mean, eta)
 
     # -- lateral forces on links and hull
-    def link_lateral_forces(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> FloatArray:
+    def link_lateral_forces(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float, base: BaseMotion = NO_BASE_MOTION
+    ) -> FloatArray:
         """Lateral force F_i [N] of the strip forces on each link i, shape (..., 4).
 
         F_i = −d/dt ∫_{link i} m_a w dx − U [(m_a w)(X_{i+1}⁻) − (m_a w)(X_i⁻)], i.e. the distributed
         strip force on the link plus the concentrated force at its leading joint (the corner the water
-        turns there, −U² m_a(X_i) q_i); the ahead-of-the-bridge value w(0⁻) = 0 (hull straight). The sum
-        over links is the total lateral strip force; link 4 is the caudal fin's lateral load.
+        turns there, −U² m_a(X_i) q_i); ahead of the bridge w(0⁻) is the base's lateral velocity (0 on a
+        fixed hull). The sum over links is the total lateral strip force; link 4 is the caudal fin's load.
         """
         q = np.asarray(q, dtype=float)
         qd = np.asarray(qd, dtype=float)
@@ -265,8 +314,11 @@ class DiscreteLighthill:
         momentum_rate = qdd @ self._link_m1.T + U * (qd @ self._link_m0.T)
         # (m_a w) just upstream of each joint X_1..X_4, then at the TE
         w_joint = qd @ self._arm_joint.T + U * (q @ self._slope_joint_upstream.T)
+        if base != NO_BASE_MOTION:  # ∫_link m_a = _link_m0[:, 0] and ∫_link m_a x = _link_m1[:, 0] (J_1 = x)
+            momentum_rate = momentum_rate + base.accel * self._link_m0[:, 0] + base.alpha * self._link_m1[:, 0]
+            w_joint = w_joint + base.velocity + base.rate * self.joint_positions
         flux_in = self._ma_joint * w_joint
-        _, _, w_te = self.trailing_edge_kinematics(q, qd, U)
+        _, _, w_te = self.trailing_edge_kinematics(q, qd, U, base)
         flux_out = np.concatenate((flux_in[..., 1:], (self.added_mass_te * w_te)[..., None]), axis=-1)
         return -momentum_rate - U * (flux_out - flux_in)
 
@@ -285,6 +337,49 @@ class DiscreteLighthill:
     def fin_lateral_load(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> tuple[FloatArray, FloatArray]:
         """(F [N], M [N m]): lateral strip force on the caudal fin (link 4) and its moment about joint 4."""
         return self.link_lateral_forces(q, qd, qdd, U)[..., 3], self.joint_loads(q, qd, qdd, U)[..., 3]
+
+    # -- the tail on a moving hull (free swimming)
+    def base_motion_loads(self, U: float, base: BaseMotion) -> FloatArray:
+        """Joint loads [N m] of the strip forces caused by the base's motion V(x) = v + ω x:
+
+            Q_base = −(λ₀ v̇ + Λ[:, 1] ω̇) − U J(L) m_a(L) (v + ω L) + U (μ₀ v + μ₁ ω)
+
+        with λ₀ = ∫ m_a J, μ₀ = ∫ m_a J', μ₁ = ∫ m_a x J' (∫ m_a x J = Λ[:, 1] since J_1 = x): the ∂/∂t part of
+        f = −(∂t + U ∂x)(m_a V) and, integrated by parts, its convected part. A yaw rate of the base is not
+        a rate of q1 for the water: the hull's yaw relative to the flow enters through v (the drift).
+        """
+        conv = (
+            U * (self.mu0 * base.velocity + self.mu1 * base.rate)
+            - (U * self.added_mass_te * (base.velocity + base.rate * self.length)) * self.arm_te
+        )
+        return conv - (self.lambda0 * base.accel + self.Lambda[:, 0] * base.alpha)
+
+    def relative_impulse(self, q: ArrayLike, qd: ArrayLike, U: float) -> tuple[float, float]:
+        """(∫ m_a w_r dx [kg m/s], ∫ x m_a w_r dx [kg m²/s]): lateral impulse of the water around the tail and
+        its moment about joint 1 (z up), for the tail's own motion w_r = J q̇ + U J' q (the base's part is the
+        hull's added mass, :attr:`base_added_mass`)."""
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        return (
+            float(self.lambda0 @ qd + U * (self.mu0 @ q)),
+            float(self.Lambda[:, 0] @ qd + U * (self.mu1 @ q)),
+        )
+
+    def bridge_loads(self, q: ArrayLike, qd: ArrayLike, U: float, base: BaseMotion = NO_BASE_MOTION) -> BridgeLoads:
+        """:class:`BridgeLoads`: the thrust and the trailing-edge shedding force, with their moment about joint 1.
+
+        Slender-body theory of the whole vehicle (README "VCUUV free swimming"): the lateral force on the body
+        is −d/dt ∫ m_a w dx − U m_a(L) w(L); the first term is the rate of the water's impulse (the hull
+        integrates it with its momentum), the second is shed at the TE. The thrust acts along the hull axis at
+        the TE, whose lateral offset is y_TE = J(L)·q.
+        """
+        q = np.asarray(q, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        ht, _, w = self.trailing_edge_kinematics(q, qd, U, base)
+        thrust = float(self.added_mass_te * (ht * w - 0.5 * w * w))
+        side = float(-U * self.added_mass_te * w)
+        y_te = float(self.arm_te @ q)
+        return BridgeLoads(thrust, side, self.length * side + y_te * thrust)
 
 
 # ---- passive stability and added-mass ratio --------------------------------------------------------

@@ -13,9 +13,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import lapack
 
-from .lighthill import DiscreteLighthill
+from .lighthill import NO_BASE_MOTION, BaseMotion, DiscreteLighthill
 from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
-from .rigid import inertia_and_coriolis, inertia_matrix, linear_inertia_matrix
+from .rigid import inertia_and_coriolis, inertia_matrix, linear_inertia_matrix, moving_base_torques
 
 FloatArray = NDArray[np.float64]
 
@@ -38,6 +38,9 @@ class TailModel:
         params: link and water parameters (the controller's model uses e.g. ``DEFAULT_TAIL.scaled(0.75)``).
         linear: linear rigid model of the documents (H(0), no Coriolis); hydrodynamics are linear anyway.
         hydro: precomputed :class:`DiscreteLighthill` for ``params`` (built if omitted).
+        recoil: (4, 4) inertia the free hull takes back, C M_b⁻¹ Cᵀ (:func:`.swimming.recoil_inertia`):
+            :meth:`mass_matrix` is then the inertia the actuators see on a free-swimming vehicle,
+            H(q) + Λ − C M_b⁻¹ Cᵀ (a controller's model; the plant's own dynamics never use it).
     """
 
     def __init__(
@@ -45,9 +48,11 @@ class TailModel:
         params: TailParameters = DEFAULT_TAIL,
         linear: bool = False,
         hydro: DiscreteLighthill | None = None,
+        recoil: ArrayLike | None = None,
     ) -> None:
         self.params = params
         self.linear = bool(linear)
+        self.recoil = None if recoil is None else np.asarray(recoil, dtype=float)
         self.hydro = DiscreteLighthill(params) if hydro is None else hydro
         if self.hydro.params != params:
             raise ValueError("TailModel: hydro was built for different parameters than params")
@@ -58,6 +63,8 @@ class TailModel:
 
     def scaled(self, factor: float) -> TailModel:
         """Model with every mass, inertia and ρ times ``factor`` (the ±25 % model-error tests)."""
+        if self.recoil is not None:
+            raise ValueError("TailModel.scaled: build the recoil inertia for the scaled parameters instead")
         return TailModel(self.params.scaled(factor), linear=self.linear)
 
     def rigid_terms(self, q: ArrayLike, qd: ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -67,14 +74,28 @@ class TailModel:
         return inertia_and_coriolis(q, qd, self.params)
 
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
-        """M(q) = H(q) + Λ [kg m²]."""
+        """M(q) = H(q) + Λ (− the recoil inertia, if given) [kg m²]."""
         h = self._h_linear if self.linear else inertia_matrix(q, self.params)  # h + Λ below is a new array
-        return h + self.hydro.Lambda
+        return self._with_recoil(h + self.hydro.Lambda)
 
-    def mass_matrix_and_bias(self, q: ArrayLike, qd: ArrayLike, U: float) -> tuple[FloatArray, FloatArray]:
-        """(M(q) = H + Λ, c + Ω q̇ + Θ q) sharing one evaluation of H and c (what computed torque needs)."""
-        h, c = self.rigid_terms(q, qd)
-        return h + self.hydro.Lambda, c - self.hydro.velocity_position_loads(q, qd, U)
+    def _with_recoil(self, m: FloatArray) -> FloatArray:
+        return m if self.recoil is None else m - self.recoil
+
+    def mass_matrix_and_bias(
+        self, q: ArrayLike, qd: ArrayLike, U: float, base: BaseMotion = NO_BASE_MOTION
+    ) -> tuple[FloatArray, FloatArray]:
+        """(M(q) (:meth:`mass_matrix`), c + Ω q̇ + Θ q) sharing one evaluation of H and c (what computed torque needs).
+
+        On a moving base (the free-swimming hull) the bias is c(q, q̇ + ω e₁) + Ω q̇ + Θ q − Q_base with the
+        water's load of the base's motion (:meth:`.lighthill.DiscreteLighthill.base_motion_loads`)."""
+        if base == NO_BASE_MOTION:
+            h, c = self.rigid_terms(q, qd)
+            return self._with_recoil(h + self.hydro.Lambda), c - self.hydro.velocity_position_loads(q, qd, U)
+        qd_abs = np.asarray(qd, dtype=float).copy()
+        qd_abs[0] += base.rate
+        h, c = self.rigid_terms(q, qd_abs)
+        water = self.hydro.velocity_position_loads(q, qd, U) + self.hydro.base_motion_loads(U, base)
+        return self._with_recoil(h + self.hydro.Lambda), c - water
 
     def bias(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
         """c(q, q̇) + Ω q̇ + Θ q [N m] (everything but the acceleration terms)."""
@@ -93,6 +114,30 @@ class TailModel:
         loads −(Ω q̇ + Θ q) as part of ``tau_in`` (REFERENCE A5/A6).
         """
         h, c = self.rigid_terms(q, qd)
+        return solve_spd(h + np.asarray(added_mass, dtype=float), np.asarray(tau_in, dtype=float) - c)
+
+    def base_motion_torques(self, q: ArrayLike, base_alpha: float, base_acc: ArrayLike) -> FloatArray:
+        """H(q)[:, 1] α + (∂S/∂q)ᵀ a [N m]: the inertial loads of the base's yaw acceleration α [rad/s²] (about the
+        tail's z axis) and of joint 1's absolute acceleration a [m/s²] (tail axes) on the chain
+        (:func:`.rigid.moving_base_torques`); the linear model takes H(0) and ∂S/∂q at q = 0."""
+        if self.linear:
+            return moving_base_torques(np.zeros(N_LINKS), self._h_linear, self.params, base_alpha, base_acc)
+        return moving_base_torques(q, inertia_matrix(q, self.params), self.params, base_alpha, base_acc)
+
+    def moving_base_acceleration(
+        self, q: ArrayLike, qd: ArrayLike, tau_in: ArrayLike, added_mass: ArrayLike, base_rate: float
+    ) -> FloatArray:
+        """q̈ [rad/s²] of the chain on a moving base (the free-swimming hull):
+
+            (H(q) + Λ) q̈ = τ_in − c(q, q̇ + ω e₁)
+
+        ω: the base's yaw rate [rad/s] about the tail's z axis (a rotation of the base is an offset of q1 for
+        the chain); ``tau_in`` holds the actuators, the water (with the base's part,
+        :meth:`.lighthill.DiscreteLighthill.base_motion_loads`) and −:meth:`base_motion_torques`.
+        """
+        qd_abs = np.asarray(qd, dtype=float).copy()
+        qd_abs[0] += base_rate
+        h, c = self.rigid_terms(q, qd_abs)
         return solve_spd(h + np.asarray(added_mass, dtype=float), np.asarray(tau_in, dtype=float) - c)
 
     def acceleration(self, q: ArrayLike, qd: ArrayLike, tau_total: ArrayLike, U: float) -> FloatArray:

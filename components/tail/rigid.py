@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -217,3 +218,95 @@ def point_jacobian(q: ArrayLike, p: TailParameters, link: int, distance: float) 
 def _check_link(link: int) -> None:
     if not isinstance(link, (int, np.integer)) or not 1 <= link <= N_LINKS:
         raise ValueError(f"link must be an integer in 1..{N_LINKS}, got {link!r}")
+
+
+# ---- the chain on a moving base (the free-swimming vehicle, README "VCUUV free swimming") --------------
+class ChainMomenta(NamedTuple):
+    """Mass properties and momenta of the whole chain about joint 1, in the tail frame (x aft, y lateral,
+    z up), relative to the base (the hull): what the hull needs to carry the tail (:mod:`.hull`)."""
+
+    mass: float  # Σ m_i [kg]
+    first_moment: FloatArray  # S = Σ m_i g_i [kg m], (2,)
+    inertia: float  # I = Σ m_i |g_i|² + I_i about joint 1 [kg m²] (= H_11)
+    momentum: FloatArray  # P = Σ m_i ġ_i [kg m/s], (2,), relative to the base
+    angular_momentum: float  # L = Σ m_i g_i × ġ_i + I_i θ̇_i about joint 1 [kg m²/s] (= (H q̇)_1)
+
+
+@lru_cache(maxsize=64)
+def _chain_constants(p: TailParameters) -> tuple[tuple[float, ...], ...]:
+    """(masses, inertias, lengths, centres of mass) of ``p`` (its properties rebuild the tuples each call)."""
+    return p.masses, p.link_inertias, p.link_lengths, p.com_distances
+
+
+def chain_momenta(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> ChainMomenta:
+    """:class:`ChainMomenta` for one state (float arithmetic: the plant FMU calls it every step).
+
+    g_i = p_i + c_i e(θ_i), ġ_i = Σ_{a<i} l_a θ̇_a e⊥(θ_a) + c_i θ̇_i e⊥(θ_i), e⊥(θ) = (−sin θ, cos θ).
+    """
+    masses, inertias, lengths, com = _chain_constants(p)
+    theta = thetad = 0.0
+    px = py = vx = vy = 0.0  # joint point p_i and its velocity
+    sx = sy = mx = my = ang = inertia = 0.0
+    for i in range(N_LINKS):
+        theta += float(q[i])  # type: ignore[index]
+        thetad += float(qd[i])  # type: ignore[index]
+        cs, sn = math.cos(theta), math.sin(theta)
+        gx, gy = px + com[i] * cs, py + com[i] * sn
+        gvx, gvy = vx - com[i] * thetad * sn, vy + com[i] * thetad * cs
+        m = masses[i]
+        sx += m * gx
+        sy += m * gy
+        mx += m * gvx
+        my += m * gvy
+        inertia += m * (gx * gx + gy * gy) + inertias[i]
+        ang += m * (gx * gvy - gy * gvx) + inertias[i] * thetad
+        px, py = px + lengths[i] * cs, py + lengths[i] * sn
+        vx, vy = vx - lengths[i] * thetad * sn, vy + lengths[i] * thetad * cs
+    return ChainMomenta(float(sum(masses)), np.array([sx, sy]), inertia, np.array([mx, my]), ang)
+
+
+def first_moment_jacobian(q: ArrayLike, p: TailParameters) -> FloatArray:
+    """∂S/∂q = Σ_i m_i J_L,i (2, 4) [kg m/rad]: column k is ẑ × Σ_{i ≥ k} m_i (g_i − p_k).
+
+    Its transpose maps a translational acceleration of joint 1 onto the joints (:func:`moving_base_torques`).
+    """
+    masses, _, lengths, com = _chain_constants(p)
+    theta = 0.0
+    joints = [(0.0, 0.0)]
+    coms = []
+    for i in range(N_LINKS):
+        theta += float(q[i])  # type: ignore[index]
+        cs, sn = math.cos(theta), math.sin(theta)
+        jx, jy = joints[-1]
+        coms.append((jx + com[i] * cs, jy + com[i] * sn))
+        joints.append((jx + lengths[i] * cs, jy + lengths[i] * sn))
+    jac = np.zeros((2, N_LINKS))
+    mass_aft = sx = sy = 0.0
+    for k in range(N_LINKS - 1, -1, -1):  # S_k = Σ_{i ≥ k} m_i g_i, M_k = Σ_{i ≥ k} m_i
+        mass_aft += masses[k]
+        sx += masses[k] * coms[k][0]
+        sy += masses[k] * coms[k][1]
+        rx, ry = sx - mass_aft * joints[k][0], sy - mass_aft * joints[k][1]
+        jac[0, k], jac[1, k] = -ry, rx
+    return jac
+
+
+def moving_base_torques(
+    q: ArrayLike, h: FloatArray, p: TailParameters, base_alpha: float, base_acc: ArrayLike
+) -> FloatArray:
+    """Joint torques [N m] the base's motion adds to the chain: H(q)[:, 1] α + (∂S/∂q)ᵀ a.
+
+    The chain on a base that rotates at rate ω and angular acceleration α (about z, the same sense as q)
+    with joint 1 accelerating at a (absolute, tail-frame components) obeys
+
+        H(q)(q̈ + α e₁) + c(q, q̇ + ω e₁) + (∂S/∂q)ᵀ a = τ
+
+    exactly: a rotation of the base is an offset of q1 for the chain (H and c depend on q2..q4 only), and the
+    translation adds the inertial force −m_i a on every link. ``h`` is H(q) (already evaluated by the
+    caller); the rate ω enters c through q̇ + ω e₁ (done by the caller, which evaluates c anyway).
+    """
+    torques = h[:, 0] * base_alpha
+    ax, ay = float(base_acc[0]), float(base_acc[1])  # type: ignore[index]
+    if ax != 0.0 or ay != 0.0:
+        torques = torques + first_moment_jacobian(q, p).T @ np.array([ax, ay])
+    return torques

@@ -5,6 +5,13 @@ Integrates (H(q) + Λ) q̈ = τ + τ_hydro + τ_ext − c(q, q̇) over each comm
 the inertia: computing −Λ q̈ in another FMU from a lagged acceleration diverges, since Λ is ~34× the rigid
 inertia (REFERENCE A5; see README "VCUUV tail"). ``linear`` switches to the documents' linear rigid model
 (H(0), no Coriolis).
+
+On the free-swimming vehicle (README "VCUUV free swimming") the bridge moves: ``base_rate``, ``base_alpha``
+(the hull's yaw rate and acceleration about the tail's z axis) and ``base_acc`` (joint 1's absolute
+acceleration, tail axes), from ``VcuuvHull``, add their inertial loads (held over the step,
+:meth:`.model.TailModel.base_motion_torques`, :meth:`.model.TailModel.moving_base_acceleration`); all zero
+(the default) is the towing tank. The chain's mass properties and momentum relative to the hull
+(:func:`.rigid.chain_momenta`) are outputs for the hull.
 """
 
 from __future__ import annotations
@@ -14,12 +21,14 @@ import numpy as np
 from biouuv.components.tail.fmu_parameters import RIGID_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.model import TailModel
 from biouuv.components.tail.parameters import N_LINKS
-from biouuv.components.tail.rigid import kinetic_energy
+from biouuv.components.tail.rigid import chain_momenta, kinetic_energy
 from biouuv.slave import BiouuvSlave, Var, matrix, vector
 
 LOADS = ("tau", "tau_hydro", "tau_ext", "Lambda")
-_INPUT_NAMES = tuple(f"{n}[{i}]" for n in LOADS[:3] for i in range(1, N_LINKS + 1)) + tuple(
-    f"Lambda[{i},{j}]" for i in range(1, N_LINKS + 1) for j in range(1, N_LINKS + 1)
+_INPUT_NAMES = (
+    tuple(f"{n}[{i}]" for n in LOADS[:3] for i in range(1, N_LINKS + 1))
+    + tuple(f"Lambda[{i},{j}]" for i in range(1, N_LINKS + 1) for j in range(1, N_LINKS + 1))
+    + ("base_rate", "base_alpha", "base_acc[1]", "base_acc[2]")
 )
 
 
@@ -42,6 +51,15 @@ class TailPlant(BiouuvSlave):
         ),
         *vector("tau_ext", N_LINKS, "input", unit="N.m", description="external load on joint {i}"),
         *matrix("Lambda", N_LINKS, N_LINKS, "input", unit="kg.m2", description="added-mass matrix entry ({i},{j})"),
+        Var("base_rate", "input", 0.0, "rad/s", "yaw rate of the hull about the tail's z axis (up)"),
+        Var("base_alpha", "input", 0.0, "rad/s2", "yaw acceleration of the hull about the tail's z axis"),
+        *vector(
+            "base_acc",
+            2,
+            "input",
+            unit="m/s2",
+            description="absolute acceleration of joint 1, tail axis {i} (x aft, y)",
+        ),
         *vector("q", N_LINKS, "output", unit="rad", description="angle of joint {i} (relative to link i-1)"),
         *vector("qd", N_LINKS, "output", unit="rad/s", description="rate of joint {i}"),
         *vector(
@@ -54,6 +72,13 @@ class TailPlant(BiouuvSlave):
         ),
         Var("kinetic_energy", "output", 0.0, "J", "½ q̇ᵀ H(q) q̇ of the rigid chain (without added mass)"),
         Var("actuator_power", "output", 0.0, "W", "q̇ᵀ τ, power delivered by the actuators", depends=_INPUT_NAMES[:4]),
+        Var("tail_mass", "output", 0.0, "kg", "mass of the four links (with their entrained water)"),
+        *vector("first_moment", 2, "output", unit="kg.m", description="Σ m_i g_i about joint 1, tail axis {i}"),
+        Var("inertia", "output", 0.0, "kg.m2", "moment of inertia of the links about joint 1"),
+        *vector(
+            "momentum", 2, "output", unit="kg.m/s", description="links' momentum relative to the hull, tail axis {i}"
+        ),
+        Var("angular_momentum", "output", 0.0, "kg.m2/s", "links' angular momentum about joint 1 relative to the hull"),
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
     STATIC_ATTRIBUTES = ("model",)
@@ -64,12 +89,28 @@ class TailPlant(BiouuvSlave):
         self.qd = self.get("qd0")
 
     def _loads(self) -> tuple[np.ndarray, np.ndarray]:
+        """(τ_in, Λ): the joint loads and the added mass, held over the step; on a moving base τ_in also holds
+        −(the base's inertial loads) at the current state (:meth:`.model.TailModel.base_motion_torques`)."""
         tau_in = self.get("tau") + self.get("tau_hydro") + self.get("tau_ext")
+        alpha, acc = float(self.get("base_alpha")), self.get("base_acc")
+        if alpha != 0.0 or acc.any():
+            tau_in = tau_in - self.model.base_motion_torques(self.q, alpha, acc)
         return tau_in, self.get("Lambda").reshape(N_LINKS, N_LINKS)
+
+    def _acceleration(self):
+        """q̈(q, q̇, τ_in, Λ) for the current base rate (the fixed-base form when the base does not turn)."""
+        rate = float(self.get("base_rate"))
+        if rate == 0.0:
+            return self.model.rigid_acceleration
+
+        def accel(q, qd, tau_in, added_mass):
+            return self.model.moving_base_acceleration(q, qd, tau_in, added_mass, rate)
+
+        return accel
 
     def step(self, t: float, h: float) -> None:
         tau_in, added_mass = self._loads()
-        accel = self.model.rigid_acceleration
+        accel = self._acceleration()
         q, qd = self.q, self.qd
         n = int(self.get("substeps"))
         dt = h / n
@@ -89,6 +130,12 @@ class TailPlant(BiouuvSlave):
         tau_in, added_mass = self._loads()
         self.set("q", self.q)
         self.set("qd", self.qd)
-        self.set("qdd", self.model.rigid_acceleration(self.q, self.qd, tau_in, added_mass))
+        self.set("qdd", self._acceleration()(self.q, self.qd, tau_in, added_mass))
         self.set("kinetic_energy", float(kinetic_energy(self.q, self.qd, self.model.params)))
         self.set("actuator_power", float(self.qd @ self.get("tau")))
+        chain = chain_momenta(self.q, self.qd, self.model.params)
+        self.set("tail_mass", chain.mass)
+        self.set("first_moment", chain.first_moment)
+        self.set("inertia", chain.inertia)
+        self.set("momentum", chain.momentum)
+        self.set("angular_momentum", chain.angular_momentum)
