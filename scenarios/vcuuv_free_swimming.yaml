@@ -1,8 +1,11 @@
 name: vcuuv_free_swimming
 description: >
   The free-swimming VCUUV from rest: the tail beats the documents' nominal 1 Hz stroke (no heading control)
-  and the vehicle accelerates until thrust equals drag. hull.u drives the hydrodynamics and the controller
-  (nothing sets U); the hull's sway and yaw feed back into the tail (recoil).
+  and the vehicle accelerates until thrust equals drag (90 s at 2 ms: the speed approaches its steady value
+  with a time constant of about 12 s). hull.u drives the hydrodynamics and the controller (nothing sets U);
+  the hull's sway and yaw feed back into the tail (recoil). The steady speed is reported beside the
+  documents' 8 ft/s design and 4.8 ft/s measured speeds (README "VCUUV free swimming" says what the model
+  needs to reach each). x-y path and top view: python tools/vcuuv_swim_plots.py results/vcuuv_free_swimming
 experiment: {start: 0.0, stop: 90.0, step: 0.002, record_interval: 0.01}
 components:
   traj:  {fmu: TailTrajectory}
@@ -56,14 +59,91 @@ record:
   - hull.x
   - hull.y
   - hull.drag
+  - hull.propulsion
   - hydro.thrust
   - hydro.mean_thrust
   - hydro.mean_power
-  - hydro.efficiency
   - plant.q[*]
   - traj.q[*]
   - plant.qd[*]
   - traj.qd[*]
   - ctrl.tau[*]
 checks:
-  - {name: position_error, signal: "plant.q[*]", reference: "traj.q[*]", after: 2.0, max_abs_error: 0.01}
+  - name: position_error
+    signal: plant.q[*]
+    reference: traj.q[*]
+    after: 2.0
+    max_abs_error: 0.01
+    description: the documents' tracking spec, from a standing start to full speed (U from hull.u)
+  - name: velocity_error
+    signal: plant.qd[*]
+    reference: traj.qd[*]
+    after: 2.0
+    mean_abs_error: 0.1
+  - name: design_position_error
+    signal: plant.q[*]
+    reference: traj.q[*]
+    after: 2.0
+    max_abs_error: 0.003
+    required: false
+  - name: design_velocity_error
+    signal: plant.qd[*]
+    reference: traj.qd[*]
+    after: 2.0
+    mean_abs_error: 0.019
+    required: false
+  - name: thrust_equals_drag
+    signal: hull.propulsion
+    denominator: hull.drag
+    after: 80.0
+    ratio_between: [0.99, 1.01]
+    description: >
+      at the steady speed the propulsion (the tail's thrust plus the recoil's surge term r p_y) equals the drag
+      (period means over the last 10 s)
+  - name: lighthill_thrust_over_drag
+    signal: hydro.thrust
+    denominator: hull.drag
+    after: 80.0
+    ratio_between: [1.0, 1.1]
+    required: false
+    description: Lighthill's thrust in the recoiling hull's frame, beside the drag (the difference is r p_y)
+  - name: straight_course
+    signal: hull.psi
+    after: 10.0
+    mean_between: [-0.01, 0.01]
+    description: the symmetric stroke sheds no mean side force, so the mean heading stays put (within 0.6 deg)
+  - name: speed_vs_design_8ft_s
+    signal: hull.u
+    after: 80.0
+    mean_between: [2.3165, 2.5603]
+    required: false
+    description: the documents' design speed 8 ft/s (2.438 m/s) +-5 %
+  - name: speed_vs_measured_4.8ft_s
+    signal: hull.u
+    after: 80.0
+    mean_between: [1.3899, 1.5362]
+    required: false
+    description: the documents' measured speed 4.8 ft/s (1.463 m/s) +-5 %
+plots:
+  - title: Speed build-up
+    signals: [hull.u]
+    ylabel: m/s
+    file: speed.png
+  - title: Thrust (Lighthill, period mean), propulsion and drag
+    signals: [hydro.mean_thrust, hull.propulsion, hull.drag]
+    ylabel: N
+    file: thrust_drag.png
+  - title: Heading (recoil at the tail-beat frequency)
+    signals: [hull.psi]
+    ylabel: deg
+    scale: 57.29577951308232
+    file: heading.png
+  - title: Yaw rate
+    signals: [hull.r]
+    ylabel: deg/s
+    scale: 57.29577951308232
+    file: yaw_rate.png
+  - title: Joint angles 1 and 4 (caudal), plant and trajectory
+    signals: ["plant.q[1]", "plant.q[4]", "traj.q[1]", "traj.q[4]"]
+    ylabel: rad
+    file: joint_angles.png

@@ -29,7 +29,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from biouuv.components.tail.hull import HullModel
-from biouuv.components.tail.manoeuvre import TurnMeter
+from biouuv.components.tail.manoeuvre import TurnMeter, fit_circle
 from biouuv.components.tail.top_view import VehicleDrawing
 from biouuv.cosim.recorder import read_results
 from biouuv.units import DEG, FOOT
@@ -77,8 +77,6 @@ def draw(folder: Path, every: float) -> None:
         ax.plot(
             east[i1], north[i1], "kv", label=f"{np.degrees(abs(turn.heading_change)):.0f}° reached, t = {t[i1]:.2f} s"
         )
-        from biouuv.components.tail.manoeuvre import fit_circle
-
         circle = fit_circle(north[i0 : i1 + 1], east[i0 : i1 + 1])
         a = np.linspace(0.0, 2.0 * math.pi, 361)
         ax.plot(circle.y + circle.radius * np.sin(a), circle.x + circle.radius * np.cos(a), "k--", lw=0.8,
@@ -102,9 +100,11 @@ def draw(folder: Path, every: float) -> None:
         i = min(int(np.searchsorted(t, tm)), len(t) - 1)
         shape = drawing.outline((north[i], east[i], psi[i]), q[i])
         colour = plt.cm.viridis(k / max(len(marks) - 1, 1))
-        ax.fill(shape.hull[:, 1], shape.hull[:, 0], color=colour, alpha=0.35, lw=0)
-        ax.plot(shape.hull[:, 1], shape.hull[:, 0], color=colour, lw=0.6)
-        ax.plot(shape.tail[:, 1], shape.tail[:, 0], "-o", color=colour, lw=1.6, ms=2)
+        for polygon in (shape.hull, shape.body):
+            ax.fill(polygon[:, 1], polygon[:, 0], color=colour, alpha=0.35, lw=0)
+            ax.plot(polygon[:, 1], polygon[:, 0], color=colour, lw=0.6)
+        ax.plot(shape.tail[:, 1], shape.tail[:, 0], "-o", color=colour, lw=1.2, ms=2)
+        ax.plot(shape.tail[-2:, 1], shape.tail[-2:, 0], "-", color=colour, lw=3.0)  # the caudal fin's chord
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("east y [m]")
     ax.set_ylabel("north x [m]")
@@ -127,12 +127,20 @@ def draw(folder: Path, every: float) -> None:
         print(f"    radius {turn.radius:.2f} m = {turn.radius / FOOT:.1f} ft (documents 8 ft)")
         rate_mean, rate_peak = np.degrees(turn.peak_mean_rate), np.degrees(turn.peak_rate)
         print(f"    peak yaw rate: beat mean {rate_mean:.1f}°/s, instantaneous {rate_peak:.1f}°/s (documents 75°/s)")
+        if "heading.bias" in data:
+            full = np.abs(data["heading.bias"]) >= 0.99 * float(np.max(np.abs(data["heading.bias"])))
+            if full.sum() > 10:
+                steady = fit_circle(north[full], east[full])
+                span = t[full][-1] - t[full][0]
+                turned = np.degrees(abs(psi[full][-1] - psi[full][0]))
+                print(f"    at full bias ({span:.1f} s, {turned:.0f}°): radius {steady.radius:.2f} m "
+                      f"= {steady.radius / FOOT:.1f} ft, mean yaw rate {turned / span:.1f}°/s")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+", type=Path, help="run folders (results.csv inside)")
-    parser.add_argument("--every", type=float, default=2.0, help="draw the vehicle every N tail beats")
+    parser.add_argument("--every", type=float, default=3.0, help="draw the vehicle every N tail beats")
     args = parser.parse_args(argv)
     for folder in args.runs:
         if not (folder / "results.csv").is_file():

@@ -32,7 +32,7 @@ class HeadingController(BiouuvSlave):
         Var(
             "design_speed",
             "parameter",
-            1.15,
+            1.12,
             "m/s",
             "surge speed of the gain design (the free-swimming cruise)",
             min=1e-3,

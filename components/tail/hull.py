@@ -443,10 +443,20 @@ class HullModel:
         lateral = float(t[5]) + float(t[7])  # type: ignore[index]
         return -float(t[4]), lateral, self.bridge_x * lateral - float(t[6]) - float(t[8])  # type: ignore[index]
 
-    def body_velocity(self, momentum: ArrayLike, t: ArrayLike) -> tuple[float, float, float]:
-        """ν = M⁻¹ (p − p_rel) for the tail's 15 numbers ``t``; M symmetric with m12 = 0 (Cramer's rule)."""
+    def body_velocity(
+        self, momentum: ArrayLike, t: ArrayLike, surge: float | None = None
+    ) -> tuple[float, float, float]:
+        """ν = M⁻¹ (p − p_rel) for the tail's 15 numbers ``t``; M symmetric with m12 = 0 (Cramer's rule).
+
+        ``surge``: the vehicle towed at u = ``surge`` (a carriage holds the speed, sway and yaw free): (v, r) from
+        the lateral rows, M₂₂ v + M₂₃ r = p_y − p_rel,y, M₂₃ v + M₃₃ r = p_r − p_rel,r − M₁₃ u.
+        """
         m11, m13, m22, m23, m33 = self._mass_entries(t)
         r1, r2, r3 = self._relative(t)
+        if surge is not None:
+            b2, b3 = float(momentum[1]) - r2, float(momentum[2]) - r3 - m13 * surge  # type: ignore[index]
+            det = m22 * m33 - m23 * m23
+            return surge, (m33 * b2 - m23 * b3) / det, (m22 * b3 - m23 * b2) / det
         b1, b2, b3 = float(momentum[0]) - r1, float(momentum[1]) - r2, float(momentum[2]) - r3  # type: ignore[index]
         c11, c13, c22, c23, c33 = m22 * m33 - m23 * m23, -m13 * m22, m11 * m33 - m13 * m13, -m11 * m23, m11 * m22
         c12 = m13 * m23
@@ -472,13 +482,22 @@ class HullModel:
         return fx + xv, fy + yv, n + nv
 
     def state_rates(
-        self, state: ArrayLike, t: ArrayLike, viscous: tuple[float, float, float] | None = None
+        self,
+        state: ArrayLike,
+        t: ArrayLike,
+        viscous: tuple[float, float, float] | None = None,
+        surge: float | None = None,
     ) -> tuple[float, ...]:
         """d/dt of (x, y, ψ, p_x, p_y, p_r) with the tail's values ``t`` (Fossen's kinematics, Kirchhoff);
-        ``viscous``: the hull's own water loads if already known (held over a step by the FMU)."""
+        ``viscous``: the hull's own water loads if already known (held over a step by the FMU); ``surge``: towed
+        at that speed (:meth:`body_velocity`; the carriage takes the surge equation: ṗ_x = 0, p_x = M₁₁ u + M₁₃ r
+        + p_rel,x in the Kirchhoff terms)."""
         psi = float(state[2])  # type: ignore[index]
         px, py = float(state[3]), float(state[4])  # type: ignore[index]
-        u, v, r = self.body_velocity(state[3:], t)  # type: ignore[index]
+        u, v, r = self.body_velocity(state[3:], t, surge)  # type: ignore[index]
+        if surge is not None:
+            m11, m13, *_ = self._mass_entries(t)
+            px = m11 * u + m13 * r + self._relative(t)[0]
         if viscous is None:
             x, y, n = self._loads(u, v, r, t)
         else:
@@ -486,7 +505,8 @@ class HullModel:
             x, y = -float(t[12]) + viscous[0], fy + viscous[1]  # type: ignore[index]
             n = -float(t[14]) + self.bridge_x * fy + viscous[2]  # type: ignore[index]
         c, s = math.cos(psi), math.sin(psi)
-        return u * c - v * s, u * s + v * c, r, r * py + x, -r * px + y, -(u * py - v * px) + n
+        surge_rate = 0.0 if surge is not None else r * py + x
+        return u * c - v * s, u * s + v * c, r, surge_rate, -r * px + y, -(u * py - v * px) + n
 
     def mass_matrix(self, tail: TailCoupling) -> FloatArray:
         """M (3, 3) in body axes at O: hull + the tail's links (composite, at their current shape) + water."""

@@ -21,10 +21,11 @@ FloatArray = NDArray[np.float64]
 
 
 class Outline(NamedTuple):
-    """Earth-frame polylines (n, 2) in (north, east): the hull's closed planform and the tail's centre line
-    (joint 1 … trailing edge)."""
+    """Earth-frame polylines (n, 2) in (north, east): the hull's closed planform, the tail body's (joint 1 to
+    the peduncle, joint 4), and the tail's centre line (joints 1..4 and the trailing edge: the fin is its chord)."""
 
     hull: FloatArray
+    body: FloatArray
     tail: FloatArray
 
 
@@ -49,7 +50,17 @@ class VehicleDrawing:
         self._planform = np.vstack((self._planform, self._planform[:1]))
 
     def outline(self, pose: ArrayLike, q: ArrayLike) -> Outline:
-        """The hull's planform and the tail's centre line at ``pose`` with joint angles ``q``."""
-        pts = link_points(q, self.hull.tail)  # tail frame: x aft of joint 1, y starboard
-        tail = np.column_stack((self.hull.bridge_x - pts[:, 0], pts[:, 1]))
-        return Outline(body_to_earth(self._planform, pose), body_to_earth(tail, pose))
+        """The hull's planform, the tail body's and the tail's centre line at ``pose`` with joint angles ``q``."""
+        tail = self.hull.tail
+        pts = link_points(q, tail)  # tail frame: x aft of joint 1, y starboard
+        centre = np.column_stack((self.hull.bridge_x - pts[:, 0], pts[:, 1]))
+        # the body's half-width κ s/2 at joints 1..4, normal to the mean direction of the links meeting there
+        theta = np.cumsum(np.asarray(q, dtype=float))
+        direction = np.concatenate(([0.0], theta))  # the hull's axis ahead of joint 1
+        mean = 0.5 * (direction[:-1] + direction[1:])
+        half = 0.5 * float(self.hull.params.width_ratio) * np.asarray(tail.section_depths[:4])  # type: ignore[arg-type]
+        normal = np.column_stack((np.sin(mean), np.cos(mean)))  # tail frame (x aft, y) → body: x reversed
+        side = centre[:4] + half[:, None] * normal
+        other = centre[:4] - half[:, None] * normal
+        body = np.vstack((side, other[::-1], side[:1]))
+        return Outline(body_to_earth(self._planform, pose), body_to_earth(body, pose), body_to_earth(centre, pose))

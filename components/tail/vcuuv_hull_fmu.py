@@ -11,7 +11,8 @@ Coupling in time: the hull's outputs depend on no input (its velocity comes from
 Gauss-Seidel it steps first. It holds the tail's values of t_n and extrapolates them linearly to t_{n+1}
 (from t_{n−1}, t_n) inside its RK4 step; its outputs at t_{n+1} give the tail the bridge's velocity and the
 mean acceleration over the step the tail is about to take. ``hydrodynamics = false`` removes the hull's
-water (the vacuum test of momentum conservation).
+water (the vacuum test of momentum conservation); ``towed = true`` holds u = u0 as a towing carriage would,
+leaving sway and yaw free (``tools/vcuuv_thrust_curve.py`` measures the free tail's thrust against speed so).
 """
 
 from __future__ import annotations
@@ -104,6 +105,7 @@ class VcuuvHull(BiouuvSlave):
         *_TAIL_GEOMETRY,
         Var("hydrodynamics", "parameter", True, description="the hull's water: added mass, resistance, cross-flow"),
         Var("substeps", "parameter", 1, description="RK4 sub-steps per communication step", min=1),
+        Var("towed", "parameter", False, description="a carriage holds u = u0 (sway and yaw free): thrust vs speed"),
         Var("x0", "parameter", 0.0, "m", "initial north position of O"),
         Var("y0", "parameter", 0.0, "m", "initial east position of O"),
         Var("psi0", "parameter", 0.0, "rad", "initial heading"),
@@ -151,6 +153,7 @@ class VcuuvHull(BiouuvSlave):
         self.nu_dot = np.zeros(3)
         self.p: np.ndarray | None = None  # the momentum, set at the first step (needs the tail's inputs)
         self.previous: np.ndarray | None = None
+        self.surge = float(self.get("u0")) if self.get("towed") else None
 
     def _coupling(self) -> np.ndarray:
         return np.array(self.values[self._inputs], dtype=float)
@@ -161,12 +164,12 @@ class VcuuvHull(BiouuvSlave):
         if self.p is None:
             self.p = model.momentum(self.nu, TailCoupling.from_vector(now))
         ahead = now if self.previous is None else 2.0 * now - self.previous
-        nu_start = np.array(model.body_velocity(self.p, now))
+        nu_start = np.array(model.body_velocity(self.p, now, self.surge))
         viscous = model.viscous_loads(*nu_start.tolist())  # the hull's drag, held over the step
         slope = ahead - now
 
         def rates(state: np.ndarray, fraction: float) -> np.ndarray:
-            return np.array(model.state_rates(state.tolist(), (now + fraction * slope).tolist(), viscous))
+            return np.array(model.state_rates(state.tolist(), (now + fraction * slope).tolist(), viscous, self.surge))
 
         state = np.concatenate((self.pose, self.p))
         n = int(self.get("substeps"))
@@ -179,7 +182,7 @@ class VcuuvHull(BiouuvSlave):
             k4 = rates(state + dt * k3, f1)
             state = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         self.pose, self.p = state[:3], state[3:]
-        self.nu = np.array(model.body_velocity(self.p, ahead))
+        self.nu = np.array(model.body_velocity(self.p, ahead, self.surge))
         self.nu_dot = (self.nu - nu_start) / h
         self.previous = now
 

@@ -89,16 +89,16 @@ def test_the_linear_yaw_model_scales_with_speed_as_slender_body_theory_says():
 
 
 def test_design_places_the_delay_free_poles_and_keeps_margins_with_the_delays():
-    """The default design (U = 1.15 m/s, ω_n 0.6, ζ 0.7, ω_f 4) keeps PM ≥ 40° and GM ≥ 10 dB with the window and
+    """The default design (U = 1.12 m/s, ω_n 0.6, ζ 0.7, ω_f 4) keeps PM ≥ 40° and GM ≥ 10 dB with the window and
     the filter, at cruise and at 0.85 m/s (the slowest speed in vcuuv_turn)."""
     hull, hydro = HullModel(), DiscreteLighthill(DEFAULT_TAIL)
-    model = nomoto_model(hull, hydro, 1.15)
+    model = nomoto_model(hull, hydro, 1.12)
     gains = design_gains(model, 0.6, 0.7, filter_omega=4.0)
     k, tc = model.gain, model.time_constant
     poles = np.roots([tc, 1 + k * gains.k_r, k * gains.k_psi])
     assert np.abs(poles) == pytest.approx([0.6, 0.6])
     assert -poles[0].real / 0.6 == pytest.approx(0.7)
-    for speed in (0.85, 1.15):
+    for speed in (0.85, 1.12):
         margins = loop_margins(nomoto_model(hull, hydro, speed), gains)
         assert margins.phase_margin >= 40.0 and margins.gain_margin >= 10.0, (speed, margins)
     assert DEFAULT_WEIGHTS.shape == (4,)

@@ -84,6 +84,12 @@ def test_hull_and_tail_conserve_momentum_in_a_vacuum(fmu_dir, tmp_path):
     com_e = data["hull.y"] + s * body_x + c * body_y
     links_speed = np.max(np.abs(data["plant.qd[4]"])) * 0.25  # scale of the links' own velocity
     momentum_scale = m_t * links_speed
+    print(
+        f"vacuum: |P| ≤ {np.max(np.abs(data['hull.momentum[1]'])):.2e}, {np.max(np.abs(data['hull.momentum[2]'])):.2e}"
+        f" kg m/s, |L| ≤ {np.max(np.abs(data['hull.angular_momentum'])):.2e} kg m²/s (scale {momentum_scale:.1f});"
+        f" centre of mass moves {max(np.ptp(com_n), np.ptp(com_e)):.2e} m;"
+        f" hull sways ±{np.ptp(data['hull.y']) / 2:.3f} m, yaws ±{np.degrees(np.ptp(data['hull.psi'])) / 2:.2f}°"
+    )
     assert np.max(np.abs(data["hull.momentum[1]"])) < 1e-9 * momentum_scale
     assert np.max(np.abs(data["hull.momentum[2]"])) < 1e-9 * momentum_scale
     assert np.max(np.abs(data["hull.angular_momentum"])) < 1e-9 * momentum_scale
@@ -111,6 +117,7 @@ def test_an_immovable_hull_gives_the_towing_tank_thrust(fmu_dir, tmp_path):
         means[name] = float(np.mean(data["hydro.thrust"][(t >= 2.0) & (t < 3.0)]))
         if name == "heavy":
             assert np.ptp(data["hull.u"]) < 1e-5 and np.max(np.abs(data["hull.psi"])) < 1e-5
+    print(f"thrust at 8 ft/s: towing tank {towed:.3f} N, immovable {means['heavy']:.3f} N, real {means['real']:.3f} N")
     assert means["heavy"] == pytest.approx(towed, rel=2e-3)
     assert means["real"] < 0.7 * towed  # measured 0.38 of it at 8 ft/s
 
@@ -148,6 +155,7 @@ def test_cosimulation_matches_the_monolithic_vehicle(fmu_dir, tmp_path):
             "q4": np.max(np.abs(data["plant.q[4]"] - mono.q[:, 3])) / np.ptp(mono.q[:, 3]),
         }
         worst[step] = max(diffs.values())
+        print(f"co-simulation vs monolithic at {step * 1e3:g} ms, relative to each signal's range: {diffs}")
     assert worst[1e-3] < 5e-4  # relative to each signal's range; measured 3.5e-4 (v) at 1 ms, 7.6e-4 at 2 ms
     assert worst[1e-3] < 0.7 * worst[2e-3]
 

@@ -1,0 +1,71 @@
+"""The free-swimming tail's thrust against speed, beside the hull's drag: what the VCUUV model needs to reach a
+speed (README "VCUUV free swimming").
+
+    python tools/vcuuv_thrust_curve.py [--speeds 0.8 1.12 1.4630 2.0 2.4384] [--out results/vcuuv_thrust_curve]
+
+For each speed U this runs ``scenarios/vcuuv_free_swimming.yaml`` with the hull towed at U (``hull.towed``: a
+carriage holds the surge speed, sway and yaw stay free, so the tail's thrust includes the recoil) for 6 s at
+the scenario's step, and takes the period-mean thrust over the last 2 s. Beside it: the towing-tank thrust of
+the same stroke with the hull held still (:func:`biouuv.components.tail.report.tail_report`), the dead-body
+resistance D(U) (:class:`biouuv.components.tail.hull.HullModel`), and the factors that would make
+thrust = drag at U: the drag the vehicle could afford, T_free(U)/D(U) (1 − the drag reduction it needs), or
+the thrust it would need, D(U)/T_free(U).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from biouuv.components.tail.hull import HullModel
+from biouuv.components.tail.report import tail_report
+from biouuv.cosim.engine import RunOptions, run_scenario
+from biouuv.cosim.recorder import read_results
+from biouuv.scenario import load_scenario
+from biouuv.units import FOOT
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios" / "vcuuv_free_swimming.yaml"
+
+
+def free_thrust(speed: float, out: Path, duration: float = 6.0) -> float:
+    """Period-mean thrust [N] over the last 2 s of a towed run at ``speed`` [m/s]."""
+    text = SCENARIO.read_text().replace(
+        "  hull:  {fmu: VcuuvHull}", f"  hull:  {{fmu: VcuuvHull, parameters: {{towed: true, u0: {speed}}}}}"
+    )
+    path = out / f"towed_{speed}.yaml"
+    path.write_text(text.replace("name: vcuuv_free_swimming", "name: vcuuv_towed"))
+    result = run_scenario(
+        load_scenario(path), RunOptions(out_dir=out / f"towed_{speed}", plot=False, progress=False, stop=duration)
+    )
+    if result.status not in ("ok", "check_failed"):
+        raise RuntimeError(f"towed run at {speed} m/s: {result.summary.get('error')}")
+    data = read_results(out / f"towed_{speed}" / "results.csv", ["hydro.thrust"])
+    t = data["time"]
+    return float(np.mean(data["hydro.thrust"][(t >= duration - 2.0) & (t < duration)]))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--speeds", type=float, nargs="+", default=[0.8, 1.12, 1.4630, 2.0, 2.4384])
+    parser.add_argument("--out", type=Path, default=ROOT / "results" / "vcuuv_thrust_curve")
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    hull = HullModel()
+    towed = {row["U"]: row["thrust"] for row in tail_report(speeds=args.speeds)["sweep"]}
+    print("  U [m/s] (ft/s)   free thrust [N]   towing tank [N]   free/tank   dead-body drag [N]   T/D    D/T")
+    for speed in args.speeds:
+        thrust = free_thrust(speed, args.out)
+        drag = hull.dead_body_resistance(speed)
+        tank = towed[speed]
+        print(f"  {speed:6.3f} ({speed / FOOT:4.2f})  {thrust:14.3f}  {tank:16.3f}  {thrust / tank:10.3f}"
+              f"  {drag:18.3f}  {thrust / drag:5.3f}  {drag / thrust:5.2f}")  # fmt: skip
+    sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
