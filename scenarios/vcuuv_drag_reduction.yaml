@@ -2,13 +2,15 @@ name: vcuuv_drag_reduction
 description: >
   The free-swimming run of vcuuv_free_swimming with the swimming drag reduction switched on: RoboTuna's
   "dead-body resistance decreases from swimming motion (70 %)" as hull.drag_reduction = 0.7, so the
-  swimming vehicle's resistance is 0.3 of the dead body's. From rest, 120 s at 2 ms (the lower drag lets
-  the speed settle more slowly, time constant about 25 s). README "VCUUV free swimming" compares the steady
-  speed with vcuuv_free_swimming's.
-experiment: {start: 0.0, stop: 120.0, step: 0.002, record_interval: 0.01}
+  swimming vehicle's resistance is 0.3 of the dead body's. From rest the speed settles with a time constant
+  of about 25 s, so the run from rest takes 200 s (biouuv run scenarios/vcuuv_drag_reduction.yaml
+  --set hull.u0=0 --stop-time 200: 1.870 m/s at 190-200 s); to keep CI short this scenario starts at that
+  speed, hull.u0 = 1.87 m/s, with the tail at rest, and shows 60 s of the equilibrium. README "VCUUV free
+  swimming" compares the steady speed with vcuuv_free_swimming's.
+experiment: {start: 0.0, stop: 60.0, step: 0.002, record_interval: 0.01}
 components:
   traj:  {fmu: TailTrajectory}
-  hull:  {fmu: VcuuvHull, parameters: {drag_reduction: 0.7}}
+  hull:  {fmu: VcuuvHull, parameters: {drag_reduction: 0.7, u0: 1.87}}
   plant: {fmu: TailPlant}
   hydro: {fmu: TailHydrodynamics}
   ctrl:  {fmu: TailController, parameters: {free_swimming: true}}
@@ -94,7 +96,7 @@ checks:
   - name: thrust_equals_drag
     signal: hull.propulsion
     denominator: hull.drag
-    after: 110.0
+    after: 50.0
     ratio_between: [0.99, 1.01]
     description: >
       at the steady speed the propulsion (the tail's thrust plus the recoil's surge term r p_y) equals the drag
@@ -102,24 +104,26 @@ checks:
   - name: lighthill_thrust_over_drag
     signal: hydro.thrust
     denominator: hull.drag
-    after: 110.0
+    after: 50.0
     ratio_between: [1.0, 1.1]
     required: false
     description: Lighthill's thrust in the recoiling hull's frame, beside the drag (the difference is r p_y)
   - name: straight_course
-    signal: hull.psi
+    signal: hull.r
     after: 10.0
-    mean_between: [-0.01, 0.01]
-    description: the symmetric stroke sheds no mean side force, so the mean heading stays put (within 0.6 deg)
+    mean_between: [-5.0e-5, 5.0e-5]
+    description: >
+      the symmetric stroke sheds no mean side force: no mean yaw rate once started (the start-up ramp's
+      asymmetry leaves a fixed heading offset, 0.08 deg from rest)
   - name: speed_vs_design_8ft_s
     signal: hull.u
-    after: 110.0
+    after: 50.0
     mean_between: [2.3165, 2.5603]
     required: false
     description: the documents' design speed 8 ft/s (2.438 m/s) +-5 %
   - name: speed_vs_measured_4.8ft_s
     signal: hull.u
-    after: 110.0
+    after: 50.0
     mean_between: [1.3899, 1.5362]
     required: false
     description: the documents' measured speed 4.8 ft/s (1.463 m/s) +-5 %

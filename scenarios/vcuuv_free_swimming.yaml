@@ -108,10 +108,12 @@ checks:
     required: false
     description: Lighthill's thrust in the recoiling hull's frame, beside the drag (the difference is r p_y)
   - name: straight_course
-    signal: hull.psi
+    signal: hull.r
     after: 10.0
-    mean_between: [-0.01, 0.01]
-    description: the symmetric stroke sheds no mean side force, so the mean heading stays put (within 0.6 deg)
+    mean_between: [-5.0e-5, 5.0e-5]
+    description: >
+      the symmetric stroke sheds no mean side force: no mean yaw rate once started (the start-up ramp's
+      asymmetry leaves a fixed heading offset, 0.08 deg from rest)
   - name: speed_vs_design_8ft_s
     signal: hull.u
     after: 80.0

@@ -5,11 +5,12 @@ speed (README "VCUUV free swimming").
 
 For each speed U this runs ``scenarios/vcuuv_free_swimming.yaml`` with the hull towed at U (``hull.towed``: a
 carriage holds the surge speed, sway and yaw stay free, so the tail's thrust includes the recoil) for 6 s at
-the scenario's step, and takes the period-mean thrust over the last 2 s. Beside it: the towing-tank thrust of
-the same stroke with the hull held still (:func:`biouuv.components.tail.report.tail_report`), the dead-body
-resistance D(U) (:class:`biouuv.components.tail.hull.HullModel`), and the factors that would make
-thrust = drag at U: the drag the vehicle could afford, T_free(U)/D(U) (1 − the drag reduction it needs), or
-the thrust it would need, D(U)/T_free(U).
+the scenario's step, and takes period means over the last 2 s of the tail's Lighthill thrust T and of the
+propulsion P = T + r p_y (the surge force that balances the drag, ``hull.propulsion``). Beside them: the
+towing-tank thrust of the same stroke with the hull held still (:func:`biouuv.components.tail.report.tail_report`),
+the dead-body resistance D(U) (:class:`biouuv.components.tail.hull.HullModel`), and the factors that would make
+P = D at U: the drag the vehicle could afford, P/D (1 − the drag reduction it needs), or the propulsion it
+would need, D/P.
 """
 
 from __future__ import annotations
@@ -31,8 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "vcuuv_free_swimming.yaml"
 
 
-def free_thrust(speed: float, out: Path, duration: float = 6.0) -> float:
-    """Period-mean thrust [N] over the last 2 s of a towed run at ``speed`` [m/s]."""
+def free_thrust(speed: float, out: Path, duration: float = 6.0) -> tuple[float, float]:
+    """Period-mean thrust and propulsion [N] over the last 2 s of a towed run at ``speed`` [m/s]."""
     text = SCENARIO.read_text().replace(
         "  hull:  {fmu: VcuuvHull}", f"  hull:  {{fmu: VcuuvHull, parameters: {{towed: true, u0: {speed}}}}}"
     )
@@ -43,9 +44,10 @@ def free_thrust(speed: float, out: Path, duration: float = 6.0) -> float:
     )
     if result.status not in ("ok", "check_failed"):
         raise RuntimeError(f"towed run at {speed} m/s: {result.summary.get('error')}")
-    data = read_results(out / f"towed_{speed}" / "results.csv", ["hydro.thrust"])
+    data = read_results(out / f"towed_{speed}" / "results.csv", ["hydro.thrust", "hull.propulsion"])
     t = data["time"]
-    return float(np.mean(data["hydro.thrust"][(t >= duration - 2.0) & (t < duration)]))
+    last = (t >= duration - 2.0) & (t < duration)
+    return float(np.mean(data["hydro.thrust"][last])), float(np.mean(data["hull.propulsion"][last]))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,13 +58,14 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     hull = HullModel()
     towed = {row["U"]: row["thrust"] for row in tail_report(speeds=args.speeds)["sweep"]}
-    print("  U [m/s] (ft/s)   free thrust [N]   towing tank [N]   free/tank   dead-body drag [N]   T/D    D/T")
+    print("  U [m/s] (ft/s)   free T [N]   propulsion P [N]   towing tank [N]   T/tank   dead-body D [N]", end="")
+    print("   P/D    D/P")
     for speed in args.speeds:
-        thrust = free_thrust(speed, args.out)
+        thrust, propulsion = free_thrust(speed, args.out)
         drag = hull.dead_body_resistance(speed)
         tank = towed[speed]
-        print(f"  {speed:6.3f} ({speed / FOOT:4.2f})  {thrust:14.3f}  {tank:16.3f}  {thrust / tank:10.3f}"
-              f"  {drag:18.3f}  {thrust / drag:5.3f}  {drag / thrust:5.2f}")  # fmt: skip
+        row = f"  {speed:6.3f} ({speed / FOOT:4.2f})  {thrust:10.3f}  {propulsion:17.3f}  {tank:16.3f}"
+        print(row + f"  {thrust / tank:7.3f}  {drag:16.3f}  {propulsion / drag:5.3f}  {drag / propulsion:5.2f}")
     sys.stdout.flush()
     return 0
 

@@ -17,20 +17,20 @@ around the whole body — in body axes, p = ∂T/∂ν:
 These are the base's equations of a floating multibody system, exact whatever the tail does: the tail's
 shape motion enters only through its mass properties and relative momentum (p_rel, from ``TailPlant``) and
 the water's impulse of that motion (from ``TailHydrodynamics``), never through its accelerations. With no
-external load (X, Y, N) the total momentum is conserved exactly (``tests/tail/test_hull.py``).
+external load (X, Y, N) the total momentum is conserved exactly (``tests/tail/test_swimming_fmus.py``).
 
 - M(q) = hull (m_h, CoM x_h, I_h) + the tail links' composite inertia about O (from the chain's mass m_t,
   first moment S and inertia I_J1 about joint 1) + the water: A_uu (surge) and the strips' lateral added
   mass over the whole body, A = ∫ m_a [1, x]ᵀ[1, x] dx, m_a = ¼ ρ π s(x)² (slender-body theory, the
-  section depth s; exact for an ellipse of any width moving sideways; Newman 1977 §7.?; the tail uses the
-  same strips, :mod:`.lighthill`).
+  section depth s; exact for an ellipse of any width moving sideways; Newman 1977, ch. 4 and 7; the tail
+  uses the same strips, :mod:`.lighthill`).
 - p_rel = the links' momentum relative to the hull (P, L about joint 1) + the water's impulse of the tail's
   own motion (∫ m_a w_r, ∫ x m_a w_r; w_r = J q̇ + U J' q), moved to O.
 - X, Y, N: the loads that are not impulse rates. From the tail (``TailHydrodynamics``): the thrust at the
   trailing edge and the shedding force −U m_a(L) w(L) there. From the hull: the surge resistance and a
   cross-flow drag. The Munk moment and Fossen's C_A(ν)ν come out of Kirchhoff's −(u p_y − v p_x), with
   p_y holding the water's lateral impulse: slender-body theory for the whole vehicle (Lighthill 1960;
-  Newman 1977 §7.9) — the strip force f = −(∂t + U ∂x)(m_a w) integrated from the nose (m_a = 0) to the TE.
+  Newman 1977, ch. 7) — the strip force f = −(∂t + U ∂x)(m_a w) integrated from the nose (m_a = 0) to the TE.
 
 **Every coefficient is an estimate** (the documents give only length 8 ft, weight 300 lb, max depth
 19.54 in); :func:`estimate_hull` derives each one, and README "VCUUV free swimming" tables them:

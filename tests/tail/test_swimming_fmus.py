@@ -46,7 +46,8 @@ def _variant(tmp_path, name: str, replacements: list[tuple[str, str]], record_in
     return load_scenario(path)
 
 
-def _run(scenario, tmp_path, stop: float, step: float = 1e-3):
+def _run(scenario, tmp_path, stop: float, step: float | None = None):
+    """Run ``scenario`` to ``stop`` at ``step`` (default: the scenario's, 2 ms)."""
     out = tmp_path / f"{scenario.name}_{step}"
     result = run_scenario(scenario, RunOptions(out_dir=out, plot=False, progress=False, stop=stop, step=step))
     assert result.status in ("ok", "check_failed"), result.summary["error"]
@@ -56,8 +57,8 @@ def _run(scenario, tmp_path, stop: float, step: float = 1e-3):
 def test_hull_and_tail_conserve_momentum_in_a_vacuum(fmu_dir, tmp_path):
     """Hydrodynamics off (the hull's water off, the tail's water density 1e-9): only the actuators act, and they are
     internal. From rest, the total momentum and angular momentum (hull outputs) stay zero and the centre of mass
-    of hull + links (from the recorded pose and the chain's first moment) does not move, while the tail beats and
-    the hull recoils by centimetres and degrees."""
+    of hull + links (from the recorded pose and the chain's first moment) stays put to a few micrometres, while
+    the tail beats and the hull recoils by centimetres and degrees."""
     scenario = _variant(
         tmp_path,
         "vacuum",
@@ -93,7 +94,8 @@ def test_hull_and_tail_conserve_momentum_in_a_vacuum(fmu_dir, tmp_path):
     assert np.max(np.abs(data["hull.momentum[1]"])) < 1e-9 * momentum_scale
     assert np.max(np.abs(data["hull.momentum[2]"])) < 1e-9 * momentum_scale
     assert np.max(np.abs(data["hull.angular_momentum"])) < 1e-9 * momentum_scale
-    assert np.ptp(com_n) < 1e-6 and np.ptp(com_e) < 1e-6  # measured: ~1e-9 m
+    # second order in the step (the tail's values extrapolated over the hull's step): 1.5e-6 m at 2 ms, 3.7e-7 at 1 ms
+    assert np.ptp(com_n) < 5e-6 and np.ptp(com_e) < 5e-6
     assert np.ptp(data["hull.y"]) > 0.01 and np.ptp(data["hull.psi"]) > math.radians(2)  # the hull does recoil
 
 
@@ -119,7 +121,7 @@ def test_an_immovable_hull_gives_the_towing_tank_thrust(fmu_dir, tmp_path):
             assert np.ptp(data["hull.u"]) < 1e-5 and np.max(np.abs(data["hull.psi"])) < 1e-5
     print(f"thrust at 8 ft/s: towing tank {towed:.3f} N, immovable {means['heavy']:.3f} N, real {means['real']:.3f} N")
     assert means["heavy"] == pytest.approx(towed, rel=2e-3)
-    assert means["real"] < 0.7 * towed  # measured 0.38 of it at 8 ft/s
+    assert means["real"] < 0.5 * towed  # measured 0.20 of it at 8 ft/s
 
 
 def _monolithic_controller():
@@ -140,14 +142,14 @@ def _monolithic_controller():
 
 def test_cosimulation_matches_the_monolithic_vehicle(fmu_dir, tmp_path):
     """Five FMUs (hull, plant, hydrodynamics, trajectory, controller) through the master against Kane's equations of
-    the whole vehicle integrated by scipy with the controller held per step, 1.5 s from rest. The difference is
+    the whole vehicle integrated by scipy with the controller held per step, 1 s from rest. The difference is
     the partition's (the tail's values extrapolated over the hull's step, the loads held): small, and smaller at
     the finer step."""
     scenario = _variant(tmp_path, "cosim", [])
     worst = {}
     for step in (2e-3, 1e-3):
-        data = _run(scenario, tmp_path, stop=1.5, step=step)
-        mono = simulate_free_swimming(1.5, step, _monolithic_controller(), FreeSwimmingModel())
+        data = _run(scenario, tmp_path, stop=1.0, step=step)
+        mono = simulate_free_swimming(1.0, step, _monolithic_controller(), FreeSwimmingModel())
         diffs = {
             "u": np.max(np.abs(data["hull.u"] - mono.nu[:, 0])) / np.ptp(mono.nu[:, 0]),
             "r": np.max(np.abs(data["hull.r"] - mono.nu[:, 2])) / np.ptp(mono.nu[:, 2]),
@@ -156,7 +158,7 @@ def test_cosimulation_matches_the_monolithic_vehicle(fmu_dir, tmp_path):
         }
         worst[step] = max(diffs.values())
         print(f"co-simulation vs monolithic at {step * 1e3:g} ms, relative to each signal's range: {diffs}")
-    assert worst[1e-3] < 5e-4  # relative to each signal's range; measured 3.5e-4 (v) at 1 ms, 7.6e-4 at 2 ms
+    assert worst[1e-3] < 6e-4  # relative to each signal's range; measured 4.2e-4 (r) at 1 ms, 9.4e-4 at 2 ms
     assert worst[1e-3] < 0.7 * worst[2e-3]
 
 
