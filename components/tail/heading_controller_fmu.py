@@ -11,7 +11,7 @@ and published as outputs; ``psi_ref`` is an input (a scenario event steps it).
 
 from __future__ import annotations
 
-from biouuv.components.tail.fmu_parameters import HYDRO_PARAMETERS, RIGID_PARAMETERS, tail_parameters_from
+from biouuv.components.tail.fmu_variables import HYDRO_PARAMETERS, RIGID_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.heading import Q_MAX, HeadingLaw, bias_weights, design_gains, nomoto_model
 from biouuv.components.tail.hull import DEFAULT_HULL, HullModel
 from biouuv.components.tail.lighthill import DiscreteLighthill

@@ -21,29 +21,24 @@ momentum form:
 U = u (the water passes the body at the surge speed). The co-simulated tail neglects u̇ in its joint loads
 (``TailHydrodynamics`` holds U, Lighthill's theory at steady speed); the hull's momentum form keeps it.
 
-:func:`simulate_free_swimming` integrates it with scipy, the controller's torque held over each
+:func:`.reference.simulate_free_swimming` integrates it with scipy, the controller's torque held over each
 communication step as the co-simulation holds the controller FMU's output.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
 
 from .hull import DEFAULT_HULL, HullModel, HullParameters
 from .lighthill import DiscreteLighthill, added_mass_per_length, deflection_basis, link_quadrature
 from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
-from .reference import communication_times
 from .rigid import point_jacobian
 
 FloatArray = NDArray[np.float64]
 NZ = 3 + N_LINKS
-Controller = Callable[[float, FloatArray, FloatArray, FloatArray], ArrayLike]
 
 
 class FreeSwimmingModel:
@@ -202,58 +197,6 @@ class FreeSwimmingModel:
         u, v, r = z[:3]
         c, sn = math.cos(psi), math.sin(psi)
         return np.concatenate(([u * c - v * sn, u * sn + v * c, r], z[3:], self.accelerations(q, z, tau)))
-
-
-class FreeSwimmingResult(NamedTuple):
-    """Histories at the communication points: t (n,), pose (n, 3) = (x, y, ψ), nu (n, 3) = (u, v, r),
-    q and qd (n, 4), tau (n, 4) (held over the following step)."""
-
-    t: FloatArray
-    pose: FloatArray
-    nu: FloatArray
-    q: FloatArray
-    qd: FloatArray
-    tau: FloatArray
-
-
-def simulate_free_swimming(
-    t_stop: float,
-    step: float,
-    controller: Controller,
-    model: FreeSwimmingModel | None = None,
-    pose0: ArrayLike = (0.0, 0.0, 0.0),
-    nu0: ArrayLike = (0.0, 0.0, 0.0),
-    q0: ArrayLike = (0.0,) * N_LINKS,
-    qd0: ArrayLike = (0.0,) * N_LINKS,
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
-) -> FreeSwimmingResult:
-    """Integrate :class:`FreeSwimmingModel` (DOP853) under ``controller(t, q, qd, nu) -> tau``, sampled at
-    t_n = n·step with the state at t_n and held over [t_n, t_{n+1}] (co-simulation semantics)."""
-    model = FreeSwimmingModel() if model is None else model
-    times = communication_times(t_stop, step)
-    state = np.concatenate((pose0, q0, nu0, qd0)).astype(float)
-    out = {k: np.empty((len(times), n)) for k, n in (("pose", 3), ("nu", 3), ("q", 4), ("qd", 4), ("tau", 4))}
-    for i, t in enumerate(times):
-        q, z = state[3:7], state[7:]
-        tau = np.asarray(controller(float(t), q.copy(), z[3:].copy(), z[:3].copy()), dtype=float)
-        out["pose"][i], out["nu"][i], out["q"][i], out["qd"][i], out["tau"][i] = state[:3], z[:3], q, z[3:], tau
-        if i == len(times) - 1:
-            break
-        span = (float(t), float(times[i + 1]))
-        sol = solve_ivp(
-            lambda _s, y, tau=tau: model.rhs(y, tau),
-            span,
-            state,
-            method="DOP853",
-            rtol=rtol,
-            atol=atol,
-            first_step=span[1] - span[0],
-        )
-        if not sol.success:
-            raise RuntimeError(f"simulate_free_swimming: integration failed at t = {t} s: {sol.message}")
-        state = sol.y[:, -1]
-    return FreeSwimmingResult(times, out["pose"], out["nu"], out["q"], out["qd"], out["tau"])
 
 
 def recoil_inertia(tail: TailParameters = DEFAULT_TAIL, hull: HullParameters = DEFAULT_HULL) -> FloatArray:

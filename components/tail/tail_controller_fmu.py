@@ -25,7 +25,7 @@ the sampled loop is unstable (README "VCUUV free swimming").
 from __future__ import annotations
 
 from biouuv.components.tail.control import bryson_lqr_gains, computed_torque
-from biouuv.components.tail.fmu_parameters import ALL_PARAMETERS, tail_parameters_from
+from biouuv.components.tail.fmu_variables import ALL_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.lighthill import BaseMotion
 from biouuv.components.tail.model import TailModel
 from biouuv.components.tail.parameters import DEFAULT_SPEED, N_LINKS

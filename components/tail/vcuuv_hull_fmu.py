@@ -8,18 +8,20 @@ trailing-edge shedding force (``TailHydrodynamics``), the hull's resistance and 
 the start of each step and held over it, as the tail's loads are).
 
 Coupling in time: the hull's outputs depend on no input (its velocity comes from its state), so under
-Gauss-Seidel it steps first. It holds the tail's values of t_n and extrapolates them linearly to t_{n+1}
-(from t_{n−1}, t_n) inside its RK4 step; its outputs at t_{n+1} give the tail the bridge's velocity and the
-mean acceleration over the step the tail is about to take. ``hydrodynamics = false`` removes the hull's
-water (the vacuum test of momentum conservation); ``towed = true`` holds u = u0 as a towing carriage would,
-leaving sway and yaw free (``tools/vcuuv_thrust_curve.py`` measures the free tail's thrust against speed so).
+Gauss-Seidel it steps first. It takes the tail's values of t_n and extrapolates them linearly to t_{n+1}
+(from t_{n−1}, t_n) inside its RK4 step (``integrators.rk4``, with the step's fraction as a state); its outputs
+at t_{n+1} give the tail the bridge's velocity and the mean acceleration over the step the tail is about to
+take. ``hydrodynamics = false`` removes the hull's water (the vacuum test of momentum conservation);
+``towed = true`` holds u = u0 as a towing carriage would, leaving sway and yaw free
+(``tools/vcuuv_thrust_curve.py`` measures the free tail's thrust against speed so).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from biouuv.components.tail.fmu_parameters import HYDRO_PARAMETERS, RIGID_PARAMETERS, tail_parameters_from
+from biouuv.components.integrators import rk4
+from biouuv.components.tail.fmu_variables import HYDRO_PARAMETERS, RIGID_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.hull import DEFAULT_HULL, HullModel, HullParameters, TailCoupling
 from biouuv.slave import BiouuvSlave, Var, vector
 
@@ -168,20 +170,12 @@ class VcuuvHull(BiouuvSlave):
         viscous = model.viscous_loads(*nu_start.tolist())  # the hull's drag, held over the step
         slope = ahead - now
 
-        def rates(state: np.ndarray, fraction: float) -> np.ndarray:
-            return np.array(model.state_rates(state.tolist(), (now + fraction * slope).tolist(), viscous, self.surge))
+        def rates(x: np.ndarray) -> np.ndarray:  # x = (pose, p, s): s = the fraction of the step, ṡ = 1/h
+            tail = (now + x[6] * slope).tolist()
+            return np.array((*model.state_rates(x[:6].tolist(), tail, viscous, self.surge), 1.0 / h))
 
-        state = np.concatenate((self.pose, self.p))
-        n = int(self.get("substeps"))
-        dt = h / n
-        for k in range(n):
-            f0, f1 = k / n, (k + 1) / n
-            k1 = rates(state, f0)
-            k2 = rates(state + 0.5 * dt * k1, 0.5 * (f0 + f1))
-            k3 = rates(state + 0.5 * dt * k2, 0.5 * (f0 + f1))
-            k4 = rates(state + dt * k3, f1)
-            state = state + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        self.pose, self.p = state[:3], state[3:]
+        x = rk4(rates, np.concatenate((self.pose, self.p, [0.0])), h, int(self.get("substeps")))
+        self.pose, self.p = x[:3], x[3:6]
         self.nu = np.array(model.body_velocity(self.p, ahead, self.surge))
         self.nu_dot = (self.nu - nu_start) / h
         self.previous = now

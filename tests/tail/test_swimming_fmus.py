@@ -16,8 +16,9 @@ from biouuv.components.tail.hull import HullModel
 from biouuv.components.tail.lighthill import BaseMotion
 from biouuv.components.tail.model import TailModel
 from biouuv.components.tail.parameters import DEFAULT_TAIL
+from biouuv.components.tail.reference import simulate_free_swimming
 from biouuv.components.tail.report import tail_report
-from biouuv.components.tail.swimming import FreeSwimmingModel, recoil_inertia, simulate_free_swimming
+from biouuv.components.tail.swimming import FreeSwimmingModel, recoil_inertia
 from biouuv.components.tail.trajectory import DEFAULT_TRAJECTORY
 from biouuv.cosim.engine import RunOptions, run_scenario
 from biouuv.cosim.recorder import read_results
