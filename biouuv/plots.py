@@ -2,7 +2,8 @@
 
 Default figures: one per component instance, one panel per variable group (``q[1]..q[4]`` share a panel),
 units in the axis labels. A scenario's ``plots:`` entries add figures of chosen signals (with an optional
-``scale`` for display units, e.g. N·m → in·lbf).
+``scale`` for display units, e.g. N·m → in·lbf), against time or, with ``x``, against another signal drawn to
+the same scale (a path in a plane).
 """
 
 from __future__ import annotations
@@ -79,11 +80,18 @@ def plot_results(
             written.append(path)
 
     for spec in specs:
-        fig, ax = plt.subplots(figsize=(9, 4))
+        # against time, or (``x`` given) a path in a plane: both axes in the same scaled unit, drawn to scale
+        fig, ax = plt.subplots(figsize=(9, 4) if spec.x is None else (7, 7))
+        horizontal = t[every] if spec.x is None else data[spec.x][every] * spec.scale
         for name in spec.signals:
-            ax.plot(t[every], data[name][every] * spec.scale, lw=1.0, label=name)
+            ax.plot(horizontal, data[name][every] * spec.scale, lw=1.0, label=name)
+        if spec.x is not None:  # the first signal's start and end
+            vertical, times = data[spec.signals[0]][every] * spec.scale, t[every]
+            ax.plot(horizontal[0], vertical[0], "go", label=f"t = {times[0]:g} s")
+            ax.plot(horizontal[-1], vertical[-1], "rs", label=f"t = {times[-1]:g} s")
+            ax.set_aspect("equal", adjustable="datalim")
         ax.set_title(spec.title)
-        ax.set_xlabel("time [s]")
+        ax.set_xlabel("time [s]" if spec.x is None else spec.xlabel or spec.x)
         ax.set_ylabel(spec.ylabel)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, ncol=2)

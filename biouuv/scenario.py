@@ -89,7 +89,15 @@ CHECK_KEYS = {
     "description": "str",
     **{k: ("pair" if k.endswith("_between") else "number") for k in CHECK_METRICS},
 }
-PLOT_KEYS = {"title": "str", "signals": "list", "ylabel": "str", "file": "str", "scale": "number"}
+PLOT_KEYS = {
+    "title": "str",
+    "signals": "list",
+    "ylabel": "str",
+    "file": "str",
+    "scale": "number",
+    "x": "str",
+    "xlabel": "str",
+}
 _INSTANCE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _ARROW = re.compile(r"^\s*(\S+)\s*->\s*(\S+)\s*$")
 
@@ -296,6 +304,8 @@ class PlotSpec:
     ylabel: str = ""
     file: str | None = None
     scale: float = 1.0
+    x: str | None = None  # a signal for the horizontal axis (a path in a plane, equal axes) instead of time
+    xlabel: str = ""
 
 
 @dataclass
@@ -724,7 +734,10 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
         sigs = p["signals"]
         for j, s in enumerate(sigs):
             signal(s, sigs.item_lines[j], f"{key}.signals[{j}]")
-        plots.append(PlotSpec(p["title"], list(sigs), line, p.get("ylabel", ""), p.get("file"), p.get("scale", 1.0)))
+        if "x" in p:
+            signal(p["x"], line, f"{key}.x")
+        optional = {k: p[k] for k in ("ylabel", "file", "scale", "x", "xlabel") if k in p}
+        plots.append(PlotSpec(p["title"], list(sigs), line, **optional))
 
     scenario = Scenario(
         path=path,

@@ -128,6 +128,12 @@ checks:
     required: false
     description: the documents' measured speed 4.8 ft/s (1.463 m/s) +-5 %
 plots:
+  - title: Path of O in the x-y plane (north up)
+    signals: [hull.x]
+    x: hull.y
+    ylabel: north x [m]
+    xlabel: east y [m]
+    file: xy_path.png
   - title: Speed build-up
     signals: [hull.u]
     ylabel: m/s

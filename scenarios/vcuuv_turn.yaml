@@ -155,6 +155,12 @@ checks:
     required: false
     description: the same, one-beat mean yaw rate (the turn without the recoil's swing)
 plots:
+  - title: Path of O in the x-y plane (north up)
+    signals: [hull.x]
+    x: hull.y
+    ylabel: north x [m]
+    xlabel: east y [m]
+    file: xy_path.png
   - title: Speed
     signals: [hull.u]
     ylabel: m/s

@@ -273,7 +273,8 @@ class Simulation:
         self.record_names = self._record_list()
         self.check_specs = self._expand_checks()
         self.plot_specs = self._expand_plots()
-        for text in [c.signal for c in self.check_specs] + [p for spec in self.plot_specs for p in spec.signals]:
+        plotted = [p for spec in self.plot_specs for p in [*spec.signals, *([spec.x] if spec.x else [])]]
+        for text in [c.signal for c in self.check_specs] + plotted:
             if text not in self.record_names:
                 self.record_names.append(text)
         for c in self.check_specs:
@@ -521,7 +522,14 @@ class Simulation:
                 for _, full in expanded:
                     self._signal_var(full, plot.line, f"plots[{i}].signals")
                     signals.append(full)
-            specs.append(PlotSpec(**{**plot.__dict__, "signals": signals}))
+            x = plot.x
+            if x is not None:
+                expanded = expand(x, self.descriptions)
+                if len(expanded) != 1:
+                    raise self.scenario.error(f"'{x}' must name one variable", plot.line, f"plots[{i}].x")
+                x = expanded[0][1]
+                self._signal_var(x, plot.line, f"plots[{i}].x")
+            specs.append(PlotSpec(**{**plot.__dict__, "signals": signals, "x": x}))
         return specs
 
     # ---- phase 3: the loop's data layout and initialisation -------------------------------------------

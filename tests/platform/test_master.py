@@ -13,7 +13,7 @@ from support import retarget_units
 from biouuv.cli import main
 from biouuv.cosim.engine import RunOptions, Simulation, run_scenario
 from biouuv.cosim.recorder import read_results
-from biouuv.scenario import load_scenario
+from biouuv.scenario import ScenarioError, load_scenario
 
 LOOP = """\
 name: loop
@@ -197,6 +197,29 @@ checks:
     assert (tmp_path / "out" / "plots" / "plant.png").is_file()
     out = capsys.readouterr().out
     assert "FAIL  impossible" in out and "miss  reported" in out and "PASS  holds" in out
+
+
+def test_a_plot_against_another_signal(fmu_dir, tmp_path):
+    """``x:`` draws a signal against another (a phase portrait here, a path in a plane in the swimming
+    scenarios): the x signal is recorded although ``record`` leaves it out; an unknown one names its key."""
+    text = """\
+name: phase
+experiment: {start: 0.0, stop: 1.0, step: 0.01}
+components:
+  plant: {fmu: MassSpringDamper, parameters: {x0: 1.0}}
+record: [plant.v]
+plots:
+  - {title: Phase portrait, signals: [plant.v], x: plant.x, xlabel: "x [m]", file: phase.png}
+"""
+    scenario = _scenario(tmp_path, text)
+    result = run_scenario(scenario, RunOptions(out_dir=tmp_path / "out", progress=False))
+    assert result.status == "ok", result.summary["error"]
+    data = read_results(tmp_path / "out" / "results.csv")
+    assert data["plant.x"][0] == pytest.approx(1.0) and "plant.v" in data
+    assert (tmp_path / "out" / "plots" / "phase.png").is_file()
+    bad = _scenario(tmp_path, text.replace("x: plant.x", "x: plant.xx"))
+    with pytest.raises(ScenarioError, match=r"plots\[0\]\.x.*has no variable 'xx'"):
+        run_scenario(bad, RunOptions(out_dir=tmp_path / "bad", progress=False))
 
 
 def test_same_scenario_gives_byte_identical_results(fmu_dir, tmp_path):
