@@ -75,7 +75,7 @@ checks:
     reference: traj.q[*]
     after: 2.0
     max_abs_error: 0.01
-    description: the documents' tracking spec, from a standing start to full speed (U from hull.u)
+    description: the documents' tracking spec, the tail started on a hull at 1.87 m/s (U from hull.u)
   - name: velocity_error
     signal: plant.qd[*]
     reference: traj.qd[*]
