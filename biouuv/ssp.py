@@ -174,6 +174,10 @@ def scenario_extras(scenario: Scenario, algorithm: str) -> dict[str, Any]:
             item["file"] = p.file
         if p.scale != 1.0:
             item["scale"] = p.scale
+        if p.x:
+            item["x"] = p.x
+        if p.xlabel:
+            item["xlabel"] = p.xlabel
         plots.append(item)
     experiment: dict[str, Any] = {
         "algorithm": algorithm,

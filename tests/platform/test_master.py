@@ -14,6 +14,7 @@ from biouuv.cli import main
 from biouuv.cosim.engine import RunOptions, Simulation, run_scenario
 from biouuv.cosim.recorder import read_results
 from biouuv.scenario import ScenarioError, load_scenario
+from biouuv.ssp import scenario_extras
 
 LOOP = """\
 name: loop
@@ -217,6 +218,8 @@ plots:
     data = read_results(tmp_path / "out" / "results.csv")
     assert data["plant.x"][0] == pytest.approx(1.0) and "plant.v" in data
     assert (tmp_path / "out" / "plots" / "phase.png").is_file()
+    exported = scenario_extras(scenario, "gauss-seidel")["plots"][0]  # an SSP export keeps the keys
+    assert exported["x"] == "plant.x" and exported["xlabel"] == "x [m]"
     bad = _scenario(tmp_path, text.replace("x: plant.x", "x: plant.xx"))
     with pytest.raises(ScenarioError, match=r"plots\[0\]\.x.*has no variable 'xx'"):
         run_scenario(bad, RunOptions(out_dir=tmp_path / "bad", progress=False))
