@@ -75,7 +75,15 @@ CHECK_KEYS = {
     "required": "bool",
     "description": "str",
 }
-PLOT_KEYS = {"title": "str", "signals": "list", "ylabel": "str", "file": "str", "scale": "number"}
+PLOT_KEYS = {
+    "title": "str",
+    "signals": "list",
+    "ylabel": "str",
+    "file": "str",
+    "scale": "number",
+    "x": "str",
+    "xlabel": "str",
+}
 _INSTANCE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _ARROW = re.compile(r"^\s*(\S+)\s*->\s*(\S+)\s*$")
 
@@ -282,6 +290,8 @@ class PlotSpec:
     ylabel: str = ""
     file: str | None = None
     scale: float = 1.0
+    x: str | None = None  # a signal for the horizontal axis (a path in a plane, equal axes) instead of time
+    xlabel: str = ""
 
 
 @dataclass
@@ -769,7 +779,10 @@ def _read_plots(r: _Reader, pl_list: LocatedList) -> list[PlotSpec]:
         sigs = p["signals"]
         for j, s in enumerate(sigs):
             r.signal(s, sigs.item_lines[j], f"{key}.signals[{j}]")
-        plots.append(PlotSpec(p["title"], list(sigs), line, p.get("ylabel", ""), p.get("file"), p.get("scale", 1.0)))
+        if "x" in p:
+            r.signal(p["x"], line, f"{key}.x")
+        optional = {k: p[k] for k in ("ylabel", "file", "scale", "x", "xlabel") if k in p}
+        plots.append(PlotSpec(p["title"], list(sigs), line, **optional))
     return plots
 
 

@@ -195,7 +195,7 @@ def bind(scenario: Scenario, descriptions: dict[str, FmuDescription], experiment
     record = _record_list(scenario, descriptions)
     checks = _expand_checks(scenario, descriptions)
     plots = _expand_plots(scenario, descriptions)
-    extra = [c.signal for c in checks] + [s for p in plots for s in p.signals]
+    extra = [c.signal for c in checks] + [s for p in plots for s in [*p.signals, *([p.x] if p.x else [])]]
     extra += [x for c in checks for x in (c.reference, c.denominator) if isinstance(x, str)]
     record += [text for text in dict.fromkeys(extra) if text not in record]
     return BoundSystem(
@@ -482,7 +482,14 @@ def _expand_plots(scenario: Scenario, descriptions: dict[str, FmuDescription]) -
                     scenario, descriptions, full, plot.line, f"plots[{i}].signals", "checks and plots need numbers"
                 )
                 signals.append(full)
-        specs.append(PlotSpec(**{**plot.__dict__, "signals": signals}))
+        x = plot.x
+        if x is not None:  # the horizontal axis: exactly one numeric signal
+            expanded = expand(x, descriptions)
+            if len(expanded) != 1:
+                raise scenario.error(f"'{x}' must name one variable", plot.line, f"plots[{i}].x")
+            x = expanded[0][1]
+            _numeric(scenario, descriptions, x, plot.line, f"plots[{i}].x", "checks and plots need numbers")
+        specs.append(PlotSpec(**{**plot.__dict__, "signals": signals, "x": x}))
     return specs
 
 

@@ -11,4 +11,12 @@
 - ``reference``   monolithic simulation with held controller torque (the co-simulation yardstick)
 - ``report``      the numbers beside REFERENCE.md (``tools/tail_report.py``)
 - ``fmu_variables`` the FMU variable rows the tail's wrappers share (its physical parameters)
+
+The free-swimming vehicle (README "VCUUV free swimming"):
+
+- ``hull``        the hull's estimates, slender-body added mass, resistance; Kirchhoff's equations in momentum form
+- ``swimming``    ``FreeSwimmingModel``: hull + tail in Kane's form (7 DOF), the recoil inertia for the controller
+- ``heading``     heading control by a bias on the stroke; the linear sway–yaw model and the gain design
+- ``manoeuvre``   turn metrics: time to the commanded heading, peak yaw rates, fitted circle
+- ``top_view``    the vehicle's outline in earth axes, for pictures
 """

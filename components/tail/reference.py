@@ -1,4 +1,5 @@
-"""Monolithic reference simulation of the controlled tail: the yardstick for every co-simulation.
+"""Monolithic reference simulations: the yardstick for every co-simulation of the tail (towing tank) and of the
+free-swimming vehicle (:func:`simulate_free_swimming`).
 
 Integrates the combined model (REFERENCE A2/A3)
 
@@ -22,6 +23,7 @@ from scipy.integrate import solve_ivp
 
 from .model import TailModel
 from .parameters import N_LINKS
+from .swimming import FreeSwimmingModel
 
 FloatArray = NDArray[np.float64]
 Controller = Callable[[float, FloatArray, FloatArray], ArrayLike]
@@ -130,3 +132,59 @@ def simulate_monolithic(
             )
 
     return MonolithicResult(times, out_q, out_qd, out_qdd, out_tau)
+
+
+# ---- the free-swimming vehicle (README "VCUUV free swimming") -----------------------------------------------
+SwimmingController = Callable[[float, FloatArray, FloatArray, FloatArray], ArrayLike]
+
+
+class FreeSwimmingResult(NamedTuple):
+    """Histories at the communication points: t (n,), pose (n, 3) = (x, y, ψ), nu (n, 3) = (u, v, r),
+    q and qd (n, 4), tau (n, 4) (held over the following step)."""
+
+    t: FloatArray
+    pose: FloatArray
+    nu: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    tau: FloatArray
+
+
+def simulate_free_swimming(
+    t_stop: float,
+    step: float,
+    controller: SwimmingController,
+    model: FreeSwimmingModel | None = None,
+    pose0: ArrayLike = (0.0, 0.0, 0.0),
+    nu0: ArrayLike = (0.0, 0.0, 0.0),
+    q0: ArrayLike = (0.0,) * N_LINKS,
+    qd0: ArrayLike = (0.0,) * N_LINKS,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> FreeSwimmingResult:
+    """Integrate :class:`.swimming.FreeSwimmingModel` (DOP853) under ``controller(t, q, qd, nu) -> tau``, sampled at
+    t_n = n·step with the state at t_n and held over [t_n, t_{n+1}] (co-simulation semantics)."""
+    model = FreeSwimmingModel() if model is None else model
+    times = communication_times(t_stop, step)
+    state = np.concatenate((pose0, q0, nu0, qd0)).astype(float)
+    out = {k: np.empty((len(times), n)) for k, n in (("pose", 3), ("nu", 3), ("q", 4), ("qd", 4), ("tau", 4))}
+    for i, t in enumerate(times):
+        q, z = state[3:7], state[7:]
+        tau = np.asarray(controller(float(t), q.copy(), z[3:].copy(), z[:3].copy()), dtype=float)
+        out["pose"][i], out["nu"][i], out["q"][i], out["qd"][i], out["tau"][i] = state[:3], z[:3], q, z[3:], tau
+        if i == len(times) - 1:
+            break
+        span = (float(t), float(times[i + 1]))
+        sol = solve_ivp(
+            lambda _s, y, tau=tau: model.rhs(y, tau),
+            span,
+            state,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            first_step=span[1] - span[0],
+        )
+        if not sol.success:
+            raise RuntimeError(f"simulate_free_swimming: integration failed at t = {t} s: {sol.message}")
+        state = sol.y[:, -1]
+    return FreeSwimmingResult(times, out["pose"], out["nu"], out["q"], out["qd"], out["tau"])
