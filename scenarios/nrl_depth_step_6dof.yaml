@@ -8,9 +8,9 @@ description: >
   sway, roll and yaw must stay at zero while the vehicle dives. Starts in steady level flight at trim.
 experiment: {start: 0.0, stop: 80.0, step: 0.01, record_interval: 0.05}
 components:
-  body: {fmu: VehicleBody, parameters: {mode: 6dof, start_at_trim: true}}
-  ctrl: {fmu: DepthController}
-  fins: {fmu: PectoralFin, parameters: {mode: time_history}}
+  body: {fmu: VehicleBody, parameters: {parameter_set: identified, mode: 6dof, start_at_trim: true}}
+  ctrl: {fmu: DepthController, parameters: {parameter_set: identified}}
+  fins: {fmu: PectoralFin, parameters: {parameter_set: identified, mode: time_history}}
 connections:
   - body.depth -> ctrl.depth
   - body.q -> ctrl.q

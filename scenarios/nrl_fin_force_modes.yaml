@@ -8,12 +8,12 @@ description: >
   millimetre in depth. Bodies step before their fins (zero-order hold of the fin load at 0.01 s).
 experiment: {start: 0.0, stop: 40.0, step: 0.01, record_interval: 0.02}
 components:
-  hist:      {fmu: VehicleBody, parameters: {mode: dive_plane}}
-  hist_fins: {fmu: PectoralFin, parameters: {mode: time_history}, start: {delta_left: 0.6, delta_right: 0.6}}
-  sine:      {fmu: VehicleBody, parameters: {mode: dive_plane}}
-  sine_fins: {fmu: PectoralFin, parameters: {mode: mean_sinusoid}, start: {delta_left: 0.6, delta_right: 0.6}}
-  mean:      {fmu: VehicleBody, parameters: {mode: dive_plane}}
-  mean_fins: {fmu: PectoralFin, parameters: {mode: mean}, start: {delta_left: 0.6, delta_right: 0.6}}
+  hist:      {fmu: VehicleBody, parameters: {parameter_set: identified, mode: dive_plane}}
+  hist_fins: {fmu: PectoralFin, parameters: {parameter_set: identified, mode: time_history}, start: {delta_left: 0.6, delta_right: 0.6}}
+  sine:      {fmu: VehicleBody, parameters: {parameter_set: identified, mode: dive_plane}}
+  sine_fins: {fmu: PectoralFin, parameters: {parameter_set: identified, mode: mean_sinusoid}, start: {delta_left: 0.6, delta_right: 0.6}}
+  mean:      {fmu: VehicleBody, parameters: {parameter_set: identified, mode: dive_plane}}
+  mean_fins: {fmu: PectoralFin, parameters: {parameter_set: identified, mode: mean}, start: {delta_left: 0.6, delta_right: 0.6}}
 connections:
   - hist_fins.tau[1] -> hist.tau[1]
   - hist_fins.tau[3] -> hist.tau[3]

@@ -10,10 +10,10 @@ description: >
   0.01 s, 50 samples per stroke).
 experiment: {start: 0.0, stop: 60.0, step: 0.01, record_interval: 0.05}
 components:
-  rigid:       {fmu: VehicleBody, parameters: {mode: 6dof}}
-  rigid_fins:  {fmu: PectoralFin, parameters: {mode: time_history}, start: {delta_left: 0.0, delta_right: 0.0}}
-  flex:        {fmu: VehicleBody, parameters: {mode: 6dof}}
-  flex_fins:   {fmu: PectoralFin, parameters: {mode: time_history}, start: {delta_left: 1.0, delta_right: 1.0}}
+  rigid:       {fmu: VehicleBody, parameters: {parameter_set: identified, mode: 6dof}}
+  rigid_fins:  {fmu: PectoralFin, parameters: {parameter_set: identified, mode: time_history}, start: {delta_left: 0.0, delta_right: 0.0}}
+  flex:        {fmu: VehicleBody, parameters: {parameter_set: identified, mode: 6dof}}
+  flex_fins:   {fmu: PectoralFin, parameters: {parameter_set: identified, mode: time_history}, start: {delta_left: 1.0, delta_right: 1.0}}
 connections:
   - rigid_fins.tau[1] -> rigid.tau[1]
   - rigid_fins.tau[2] -> rigid.tau[2]

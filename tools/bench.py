@@ -209,10 +209,10 @@ def bench_scenarios(repeat: int) -> list[dict]:
         def nrl_mono() -> float:
             """The scenario's two vehicles (nonlinear dive plane and linearised) as monolithic runs."""
             from biouuv.components.nrl.linearise import linearise_dive_plane
-            from biouuv.components.nrl.parameters import NRLParameters
+            from biouuv.components.nrl.parameters import parameter_set
             from biouuv.components.nrl.reference import depth_step
 
-            params = NRLParameters()
+            params = parameter_set("identified")
             t0 = time.perf_counter()
             depth_step(params, step=1.0, plant="dive", t_final=stop)
             depth_step(params, step=1.0, plant="linear", t_final=stop, lin=linearise_dive_plane(params))

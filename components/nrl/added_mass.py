@@ -16,6 +16,10 @@ and the vertical tail as a flat plate of span L_f (paper eq. 4.3): ¼ρπ L_f² 
 x² moment for N_ṙ (and z² for K_ṗ, since it stands above the hull). The horizontal tail is taken the
 same way (¼ρπ b_h² per unit chord, heave and pitch); the paper lists only the vertical tail.
 
+Strip theory ignores the flow round the plate's ends; :class:`parameters.AddedMassFactors` scales the hull's
+heave and pitch (1 by default, as the paper; the bounds from :func:`elliptic_disk_factors`, Lamb's exact
+elliptic disk).
+
 Each strip contributes m(s) g gᵀ ds to M_A, g = [n; r(s) × n] for its normal n at its position r(s),
 so M_A is symmetric positive semi-definite by construction and carries the off-diagonal couplings
 (e.g. Z_q̇ of the tail). Integrals use Gauss–Legendre quadrature (exact for these polynomials); the
@@ -24,6 +28,7 @@ closed forms are in :func:`hull_added_mass_closed_form` for checking.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -94,6 +99,9 @@ def _breakdown(params: NRLParameters) -> dict[str, np.ndarray]:
     hull[3, 3] += plate_rotational_added_inertia_2d(rho, W) * L
     # x–z sections stacked along y: surge (2a = H), with their y² moment for N_ṙ (eq. 4.2)
     hull += _integrate_family(plate_added_mass_2d(rho, H), 0, 1, -W / 2, W / 2, zero)
+    f = params.added_mass  # three-dimensional end corrections (parameters.AddedMassFactors)
+    scale = np.sqrt([1.0, 1.0, f.heave, 1.0, f.pitch, 1.0])
+    hull = scale[:, None] * hull * scale[None, :]
 
     vt = params.vertical_tail
     vertical = _integrate_family(
@@ -149,6 +157,51 @@ def hull_added_mass_closed_form(params: NRLParameters) -> dict[str, float]:
         "K_pdot": -rho * pi * W**4 * L / 128,
         "M_qdot": -rho * pi * W**2 * L**3 / 48,
         "N_rdot": -rho * pi * H**2 * (L**3 + W**3) / 48,
+    }
+
+
+def ellipsoid_integrals(a: float, b: float, c: float) -> tuple[float, float, float]:
+    """Lamb's α0, β0, γ0 of an ellipsoid with semi-axes a, b, c (Hydrodynamics §114):
+    α0 = abc ∫₀^∞ dλ / ((a² + λ) Δ), Δ = √((a² + λ)(b² + λ)(c² + λ)), likewise β0 (b²), γ0 (c²)."""
+    from scipy.integrate import quad
+
+    def delta(lam: float) -> float:
+        return math.sqrt((a * a + lam) * (b * b + lam) * (c * c + lam))
+
+    def integral(s2: float) -> float:
+        # λ = t² removes the 1/√λ behaviour at the thin axis
+        def f(t: float) -> float:
+            return 2.0 * t / ((s2 + t * t) * delta(t * t))
+
+        knee = 10.0 * min(a, b, c)
+        return a * b * c * (quad(f, 0.0, knee, limit=200)[0] + quad(f, knee, math.inf, limit=200)[0])
+
+    return integral(a * a), integral(b * b), integral(c * c)
+
+
+def elliptic_disk_factors(length: float, width: float, rho: float = 1000.0) -> dict[str, float]:
+    """Exact three-dimensional added mass of a thin elliptic disk (axes ``length`` along x, ``width`` along y)
+    over its strip-theory value, heave and pitch (Lamb, Hydrodynamics §373, the disk as the limit c → 0):
+
+      heave  m_z = ρ (4/3)π abc γ0 / (2 − γ0)              strip ∫ ρπ y(x)² dx = (4/3) ρπ a b²
+      pitch  I_y = ρ (4/3)π abc (c² − a²)² (α0 − γ0) / (5 [2(c² − a²) + (c² + a²)(γ0 − α0)])
+                                                           strip ∫ x² ρπ y(x)² dx = (4/15) ρπ a³ b²
+
+    For a circular disk these are (8/3)ρa³ and (16/45)ρa⁵ (ratios 2/π and 0.42). The bounds of
+    :class:`parameters.AddedMassFactors` start from them.
+    """
+    a, b = 0.5 * length, 0.5 * width
+    c = 1e-5 * min(a, b)
+    alpha, _, gamma = ellipsoid_integrals(a, b, c)
+    volume = 4.0 / 3.0 * math.pi * a * b * c
+    heave = rho * volume * gamma / (2.0 - gamma)
+    pitch = rho * volume / 5.0 * (c * c - a * a) ** 2 * (alpha - gamma)
+    pitch /= 2.0 * (c * c - a * a) + (c * c + a * a) * (gamma - alpha)
+    return {
+        "heave": heave / (4.0 / 3.0 * rho * math.pi * a * b * b),
+        "pitch": pitch / (4.0 / 15.0 * rho * math.pi * a**3 * b * b),
+        "heave_added_mass": heave,
+        "pitch_added_inertia": pitch,
     }
 
 

@@ -2,7 +2,7 @@
 
 Control law at each sample k (Ts = 1 s, i.e. two whole 0.5 s strokes; paper section 6.4-6.5):
 
-  e_k = z_ref - z̄_k                         (z̄_k, q̄_k: averages over the last sample → no 2 Hz alias)
+  e_k = z_ref - z̄_k                         (z̄_k, q̄_k: the samples, see Sampling below)
   I_k = I_{k-1} + e_k Ts                     (only if it does not drive a saturated output further)
   δ_k = δ0 - (Kp e_k + Ki I_k - Kd (z̄_k - z̄_{k-1})/Ts) - K_q q̄_k,   clipped to [0, 1]
 
@@ -13,8 +13,13 @@ conditional integration. K_q = 0.2 (paper) with the sign that damps: nose-up rat
 3 cm ahead of the CB (the default) turns less lift into a nose-down moment (with the fins at the CB the lift
 has no pitch arm and K_q barely acts: tests/nrl/test_nrl_linearise.py).
 
-Gains (DEFAULT_GAINS) were chosen on the linearised model with tools/nrl_stability.py (see
-linearise.implemented_depth_plant and the report there); they are not tuned on the nonlinear runs.
+Sampling (``DepthControllerConfig.sampling``): "instant" (the default, the paper's: depth and pitch rate at
+the sample instant; the 2 Hz ripple then aliases into a constant offset of a fraction of a millimetre) or
+"mean" (the averages over the last sample, whole strokes: no alias, but half a sample of lag).
+
+Gains (DEFAULT_GAINS): the paper's loop, reproduced from its margins (``paper_plant.PAPER_LOOP``, fitted by
+``linearise.fit_paper_loop``: a proportional gain 0.498 m⁻¹ and no integral; the loop lag τ = 0.166 s it needs
+is the fins' actuation lag, ``FinFits.actuation_lag``); not tuned on any of our runs.
 """
 
 from __future__ import annotations
@@ -24,34 +29,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .paper_plant import PAPER_LOOP
 from .parameters import NRLParameters
 from .trim import hover_bias
 
 KQ_DEFAULT = 0.2  # rad⁻¹·s: pitch-rate feedback gain through the rib deflection (paper section 6.5)
 TS_DEFAULT = 1.0  # s: controller sample time, two whole 0.5 s strokes (paper section 6.5)
 
-# Kp [1/m], Ki [1/(m·s)], Kd [s/m]: linearise.design_depth_pid on the linear implemented loop
-# (python tools/nrl_stability.py --design) for the default vehicle (NRLParameters: fin roots x = +0.03 m,
-# z_G = +10 mm; trim δ 0.342, θ 2.87°): best of the 848 candidates that overshoot ≤ 20 % and settle; its
-# small-signal (2 cm) step overshoot 3.4 %, settling (±5 %) 9 s; GM 10.59 dB at 1.118 rad/s, PM 64.2 deg
-# at 0.285 rad/s.
-# Verified, not tuned, on the 1 m step (tools/nrl_stability.py --depth-step): nonlinear overshoot 0.51 %,
-# settling (5 cm) 45.9 s; linearised 0.23 %, 52.1 s (δ sits at its 0 limit until 44 s / 50 s; at δ = 0 the
-# linear model descends at 0.0193 m/s against the nonlinear 0.0224 m/s). Earlier designs: (9.5, 0.1, 3.0)
-# by this procedure for fin_x = 0, z_G = 5 mm (the previous default; its linearised 1 m step settles at
-# 78 s); (2.0, 0.005, 2.0) for fin_x = +0.03 m, z_G = 5 mm by its first version (1 m design step,
-# GM >= 6 dB, Kp <= 2).
-DEFAULT_GAINS = (5.0, 0.02, 6.0)
+SAMPLINGS = ("instant", "mean")
+# Kp [1/m], Ki [1/(m·s)], Kd [s/m]: the paper's PI as its margins give it (paper_plant.PAPER_LOOP).
+DEFAULT_GAINS = (PAPER_LOOP["kp"], PAPER_LOOP["ki"], 0.0)
 
 
 @dataclass(frozen=True)
 class SampleSchedule:
     """When the depth controller samples, and over what it averages (paper section 6.5; REFERENCE B3).
 
-    Samples fall every ``ts`` from the start, ``ts`` a whole number of fin strokes (1 s = two 0.5 s strokes);
-    at each sample the controller takes the means of depth and pitch rate over the window since the previous
-    sample, z̄_k = (∫z dt over the window) / ts, so the stroke ripple averages out instead of aliasing into the
-    samples, and δ is held until the next sample (a zero-order hold). Before the first sample (at t0 + ts) δ
+    Samples fall every ``ts`` from the start, ``ts`` a whole number of fin strokes (1 s = two 0.5 s strokes), so
+    a new δ always starts with a stroke; at each sample the controller takes depth and pitch rate at the
+    instant ("instant") or their means over the window since the previous sample, z̄_k = (∫z dt over the
+    window) / ts ("mean": the stroke ripple averages out instead of aliasing into the samples), and δ is held
+    until the next sample (a zero-order hold). Before the first sample (at t0 + ts) δ
     is the start value. The ``DepthController`` FMU, the monolithic reference (``reference.simulate``) and the
     exact discrete model (``linearise.implemented_discrete_model``) all follow this schedule.
     """
@@ -89,9 +87,14 @@ class DepthControllerConfig:
     kd: float = DEFAULT_GAINS[2]
     kq: float = KQ_DEFAULT  # rad⁻¹·s, pitch-rate feedback through the rib deflection (paper)
     ts: float = TS_DEFAULT  # s
-    delta0: float = 0.5180  # hover bias; use for_vehicle() to compute it from the parameters
+    delta0: float = 0.5  # hover bias; use for_vehicle() to compute it from the parameters
     delta_min: float = 0.0
     delta_max: float = 1.0
+    sampling: str = "instant"  # SAMPLINGS
+
+    def __post_init__(self) -> None:
+        if self.sampling not in SAMPLINGS:
+            raise ValueError(f"unknown sampling {self.sampling!r}; choose one of {SAMPLINGS}")
 
     @classmethod
     def for_vehicle(cls, params: NRLParameters, **kw) -> DepthControllerConfig:

@@ -5,13 +5,15 @@ At each sample k (every ``ts``, 1 s = two whole 0.5 s strokes):
 
     e_k = z_ref - z̄_k,   δ_k = δ0 - (Kp e_k + Ki Σ e Ts - Kd (z̄_k - z̄_{k-1})/Ts) - K_q q̄_k,   δ_k ∈ [0, 1]
 
-with conditional-integration anti-windup. z̄_k and q̄_k are the means of the depth and pitch-rate inputs
-over the last sample window (``depth_control.SampleSchedule``): the FMU steps at the base communication step,
-accumulates ∫z dt and ∫q dt (inputs held over each step), and updates its output only at the sample instants —
-so the 2 Hz fin ripple averages out instead of aliasing into the 1 s samples. ``ts`` must be a whole number of
-strokes (``fin_frequency``). ``depth_ref`` is an input, so a scenario event can step it. The output δ starts at
-``delta_init`` (bumpless: the integral is preset so that δ = delta_init at zero error and rate; default the
-level-flight trim δ of the default vehicle, trim.find_trim — set it for another vehicle or start).
+with conditional-integration anti-windup. Defaults: the paper's loop as its margins give it (a proportional
+gain 0.498 m⁻¹, no integral or derivative, K_q = 0.2; ``paper_plant.PAPER_LOOP``). ``sampling``: "instant"
+(the default, the paper's) takes z̄_k, q̄_k as the inputs at the sample instant; "mean" averages the inputs
+over the last sample window (``depth_control.SampleSchedule``: ∫z dt and ∫q dt with the inputs held over each
+step), so the 2 Hz fin ripple averages out instead of aliasing into the 1 s samples. The output changes only
+at the sample instants. ``ts`` must be a whole number of strokes (``fin_frequency``). ``depth_ref`` is an
+input, so a scenario event can step it. The output δ starts at ``delta_init`` (bumpless: the integral is
+preset so that δ = delta_init at zero error and rate). ``delta0`` and ``delta_init`` at their default −1 take
+the ``parameter_set``'s hover bias (F̄_L(δ0) = W − B) and level-flight trim δ (trim.find_trim).
 """
 
 from __future__ import annotations
@@ -19,34 +21,47 @@ from __future__ import annotations
 from biouuv.components.nrl.depth_control import (
     DEFAULT_GAINS,
     KQ_DEFAULT,
+    SAMPLINGS,
     TS_DEFAULT,
     DepthControllerConfig,
     SampleAverager,
     SampleSchedule,
 )
 from biouuv.components.nrl.depth_control import DepthController as DepthControlLaw
-from biouuv.components.nrl.fmu_variables import DEFAULTS
+from biouuv.components.nrl.fmu_variables import DEFAULTS, PARAMETER_SET, parameters_of
 from biouuv.components.nrl.trim import find_trim, hover_bias
 from biouuv.slave import BiouuvSlave, ComponentError, Var
 
-_HOVER = hover_bias(DEFAULTS)
-# δ of the default vehicle's level-flight trim (0.342: the fin lift 3 cm ahead of the CB trims it below the
-# hover bias), so a scenario whose VehicleBody starts at trim (start_at_trim) starts without a bump, as
-# reference.depth_step does; the integral takes up δ0 - delta_init (DepthControlLaw.initialise)
-_TRIM_DELTA = find_trim(DEFAULTS)["delta"]
+FROM_SET = -1.0  # delta0 / delta_init: take the parameter set's value
 
 
 class DepthController(BiouuvSlave):
-    """NRL depth PID + K_q pitch-rate feedback, sampled every ts on stroke-averaged depth and pitch rate."""
+    """NRL depth PID + K_q pitch-rate feedback, sampled every ts (instant or stroke-averaged samples)."""
 
     VARIABLES = (
+        PARAMETER_SET,
         Var("kp", "parameter", DEFAULT_GAINS[0], "1/m", "proportional gain (on depth error)", min=0.0),
         Var("ki", "parameter", DEFAULT_GAINS[1], "1/m.s", "integral gain", min=0.0),
         Var("kd", "parameter", DEFAULT_GAINS[2], "s/m", "derivative gain (on the measured depth)", min=0.0),
         Var("kq", "parameter", KQ_DEFAULT, "s/rad", "pitch-rate feedback gain through δ (paper: 0.2)"),
         Var("ts", "parameter", TS_DEFAULT, "s", "sample time (whole strokes)", min=1e-3),
+        Var(
+            "sampling",
+            "parameter",
+            "instant",
+            description="instant (the value at the sample, the paper's) | mean (over the last sample)",
+            choices=SAMPLINGS,
+        ),
         Var("fin_frequency", "parameter", DEFAULTS.fins.frequency, "Hz", "stroke rate; ts·f must be whole", min=0.01),
-        Var("delta0", "parameter", _HOVER, "1", "hover bias δ0: F̄_L(δ0) = W - B (default vehicle)", min=0.0, max=1.0),
+        Var(
+            "delta0",
+            "parameter",
+            FROM_SET,
+            "1",
+            "hover bias δ0, F̄_L(δ0) = W - B; -1: the parameter set's",
+            min=FROM_SET,
+            max=1.0,
+        ),
         Var(
             "delta_min", "parameter", DEFAULTS.fins.delta_min, "1", "lower limit of δ (0: rigid ribs)", min=0.0, max=1.0
         ),
@@ -62,23 +77,23 @@ class DepthController(BiouuvSlave):
         Var(
             "delta_init",
             "parameter",
-            _TRIM_DELTA,
+            FROM_SET,
             "1",
-            "output until the first sample (bumpless start; default: the level-flight trim δ of the default vehicle)",
-            min=0.0,
+            "output until the first sample (bumpless start); -1: the parameter set's level-flight trim δ",
+            min=FROM_SET,
             max=1.0,
         ),
         Var("depth", "input", 0.0, "m", "measured depth (NED z, down +)"),
         Var("q", "input", 0.0, "rad/s", "measured pitch rate"),
         Var("depth_ref", "input", 0.0, "m", "depth set point"),
         Var("delta", "output", 0.0, "1", "rib-deflection command δ (held between samples)"),
-        Var("depth_avg", "output", 0.0, "m", "mean depth over the last sample window"),
-        Var("q_avg", "output", 0.0, "rad/s", "mean pitch rate over the last sample window"),
-        Var("depth_error", "output", 0.0, "m", "z_ref - mean depth at the last sample"),
+        Var("depth_avg", "output", 0.0, "m", "depth the controller used at the last sample"),
+        Var("q_avg", "output", 0.0, "rad/s", "pitch rate the controller used at the last sample"),
+        Var("depth_error", "output", 0.0, "m", "z_ref - sampled depth at the last sample"),
         Var("integral", "output", 0.0, "m.s", "integral of the depth error"),
     )
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.01)
-    STATIC_ATTRIBUTES = ("config", "schedule")
+    STATIC_ATTRIBUTES = ("config", "schedule", "delta_init")
 
     def setup(self) -> None:
         g = self.get
@@ -87,18 +102,24 @@ class DepthController(BiouuvSlave):
             self.schedule = SampleSchedule(ts, 1.0 / g("fin_frequency"))
         except ValueError as exc:
             raise ComponentError(str(exc)) from None
-        if not g("delta_min") <= g("delta_init") <= g("delta_max"):
+        params = parameters_of(self)
+        delta0 = hover_bias(params) if g("delta0") == FROM_SET else float(g("delta0"))
+        self.delta_init = find_trim(params)["delta"] if g("delta_init") == FROM_SET else float(g("delta_init"))
+        if not g("delta_min") <= self.delta_init <= g("delta_max"):
             limits = f"[{g('delta_min')}, {g('delta_max')}]"
-            raise ComponentError(f"delta_init = {g('delta_init')} is outside [delta_min, delta_max] = {limits}")
+            raise ComponentError(f"delta_init = {self.delta_init} is outside [delta_min, delta_max] = {limits}")
+        if not 0.0 <= delta0 <= 1.0:
+            raise ComponentError(f"delta0 = {delta0} is outside [0, 1]")
         self.config = DepthControllerConfig(
             kp=g("kp"),
             ki=g("ki"),
             kd=g("kd"),
             kq=g("kq"),
             ts=ts,
-            delta0=g("delta0"),
+            delta0=delta0,
             delta_min=g("delta_min"),
             delta_max=g("delta_max"),
+            sampling=g("sampling"),
         )
         self.law = DepthControlLaw(self.config)
         self.started = False
@@ -110,23 +131,26 @@ class DepthController(BiouuvSlave):
     def step(self, t: float, h: float) -> None:
         depth, q = self.get("depth"), self.get("q")
         if not self.started:  # bumpless start at the first step (the inputs are connected by now)
-            self.law.initialise(depth, float(self.get("delta_init")))
+            self.law.initialise(depth, self.delta_init)
             self.last["depth_avg"] = depth
             self.started = True
         self.depth_mean = self.depth_mean.add(depth, h)
         self.q_mean = self.q_mean.add(q, h)
         if self.schedule.due(self.window_start, t + h):
-            z_avg, q_avg = self.depth_mean.mean(), self.q_mean.mean()
+            if self.config.sampling == "mean":
+                z_s, q_s = self.depth_mean.mean(), self.q_mean.mean()
+            else:  # the inputs at the sample instant t + h (a plant stepped before this FMU gives them)
+                z_s, q_s = depth, q
             z_ref = self.get("depth_ref")
-            self.law.step(z_avg, q_avg, z_ref)
-            self.last = {"depth_avg": z_avg, "q_avg": q_avg, "depth_error": z_ref - z_avg}
+            self.law.step(z_s, q_s, z_ref)
+            self.last = {"depth_avg": z_s, "q_avg": q_s, "depth_error": z_ref - z_s}
             self.window_start = t + h
             self.depth_mean = SampleAverager()
             self.q_mean = SampleAverager()
 
     def compute_outputs(self, t: float) -> None:
         state = self.law.state
-        delta = state.delta if self.started else float(self.get("delta_init"))
+        delta = state.delta if self.started else self.delta_init
         self.set("delta", float(delta))
         for name, value in self.last.items():
             self.set(name, float(value))

@@ -16,7 +16,13 @@ Three force modes (paper Fig. 8):
                    the fits' mean and peak-to-peak, standing in for the paper's CFD time histories.
 
 The command δ is latched at stroke boundaries: a new δ takes effect only when a new stroke (period
-1/f = 0.5 s) starts (paper section 6.4, one kinematics set per stroke).
+1/f = 0.5 s) starts (paper section 6.4, one kinematics set per stroke). With an actuation lag τ
+(``FinFits.actuation_lag``, 0 in the estimated set, identified from the paper's margins in the identified
+set: :mod:`linearise`, ``PAPER_LOOP``) the fin does the previous stroke's δ for the first τ of a stroke
+(servo slew of the ribs to their new deflections).
+
+The thrust fits are REFERENCE B5's estimates times k_T (``FinFits.thrust_scale``, 1 estimated; identified
+against eq. 6.3 through the trim speed it sets): mean, ripple and the time-history table's thrust alike.
 
 Loads on the body from the two fins (paper eq. 4.8): τ = Σ_fins [f; r × f], i.e.
 X = f_lx + f_rx, Y = f_ly + f_ry, Z = f_lz + f_rz, K = y_l f_lz + y_r f_rz - (z_l f_ly + z_r f_ry),
@@ -45,8 +51,8 @@ def _poly(coeffs: tuple[float, ...], delta):
 
 
 def mean_thrust(delta, fits: FinFits):
-    """F̄_T(δ) of the fin pair [N]."""
-    return _poly(fits.thrust_mean, delta)
+    """F̄_T(δ) of the fin pair [N]: k_T (0.06 + 0.06 δ + 0.12 δ²), k_T = ``fits.thrust_scale``."""
+    return fits.thrust_scale * _poly(fits.thrust_mean, delta)
 
 
 def mean_lift(delta, fits: FinFits):
@@ -55,8 +61,8 @@ def mean_lift(delta, fits: FinFits):
 
 
 def thrust_peak_to_peak(delta, fits: FinFits):
-    """Peak-to-peak thrust of the pair over a stroke [N]."""
-    return _poly(fits.thrust_p2p, delta)
+    """Peak-to-peak thrust of the pair over a stroke [N] (scaled by k_T with the mean)."""
+    return fits.thrust_scale * _poly(fits.thrust_p2p, delta)
 
 
 def lift_peak_to_peak(delta, fits: FinFits):
@@ -76,7 +82,7 @@ def lift_slope(fits: FinFits) -> float:
 
 def thrust_slope(delta: float, fits: FinFits) -> float:
     """dF̄_T/dδ at δ [N]."""
-    return float(sum(k * c * delta ** (k - 1) for k, c in enumerate(fits.thrust_mean) if k > 0))
+    return fits.thrust_scale * float(sum(k * c * delta ** (k - 1) for k, c in enumerate(fits.thrust_mean) if k > 0))
 
 
 class FinForceTable:
@@ -147,7 +153,7 @@ def fin_forces(
         if table is None:
             raise ValueError("fin mode 'time_history' needs a FinForceTable (table=...)")
         t, lf, lat = table(delta, phase)
-        return 0.5 * t, 0.5 * lf, lat
+        return 0.5 * fits.thrust_scale * t, 0.5 * lf, lat
     raise ValueError(f"unknown fin force mode {mode!r}; choose one of {FIN_MODES}")
 
 
@@ -193,13 +199,22 @@ def fin_pair_load(
 @dataclass(frozen=True)
 class FinState:
     """Explicit state of the fin pair: the active (latched) δ per fin, the commanded δ waiting for the
-    next stroke, and the start time of the current stroke [s]."""
+    next stroke, the start time of the current stroke [s], and the previous stroke's δ (what the fin still
+    does during the actuation lag at the start of a stroke)."""
 
     delta_left: float
     delta_right: float
     pending_left: float
     pending_right: float
     stroke_start: float = 0.0
+    previous_left: float | None = None
+    previous_right: float | None = None
+
+    def latched(self, stroke_start: float, strokes: int = 1) -> FinState:
+        """The state after the pending command latched at ``stroke_start``, ``strokes`` boundaries on."""
+        prev = (self.delta_left, self.delta_right) if strokes == 1 else (self.pending_left, self.pending_right)
+        pl, pr = self.pending_left, self.pending_right
+        return FinState(pl, pr, pl, pr, stroke_start, *prev)
 
 
 class PectoralFinPair:
@@ -243,29 +258,43 @@ class PectoralFinPair:
         """The pending command takes effect at once: a stroke starting now uses it (an FMU latches the
         command present at the stroke's first communication point, see pectoral_fin_fmu.py)."""
         s = self.state
-        self.state = FinState(s.pending_left, s.pending_right, s.pending_left, s.pending_right, s.stroke_start)
+        prev = (s.previous_left, s.previous_right)
+        self.state = dataclasses.replace(
+            s, delta_left=s.pending_left, delta_right=s.pending_right, previous_left=prev[0], previous_right=prev[1]
+        )
 
     def advance(self, t: float) -> None:
         """Move to time t [s]: each stroke boundary ≤ t (within 1e-9 s) latches the pending command."""
         s = self.state
         n = int(np.floor((t - s.stroke_start) / self.period + 1e-9))
         if n >= 1:
-            self.state = FinState(
-                s.pending_left,
-                s.pending_right,
-                s.pending_left,
-                s.pending_right,
-                s.stroke_start + n * self.period,
-            )
+            self.state = s.latched(s.stroke_start + n * self.period, n)
+
+    @property
+    def lag(self) -> float:
+        """Actuation lag [s] (``FinFits.actuation_lag``): the ribs and the force reach a stroke's new δ this
+        long after the stroke starts; before that the fin still does the previous stroke's δ."""
+        return self.params.fins.actuation_lag
+
+    def lag_end(self) -> float:
+        """The time [s] the current stroke's δ takes over (= the stroke start without a lag)."""
+        return self.state.stroke_start + self.lag
+
+    def applied(self, t: float) -> tuple[float, float]:
+        """(δ_left, δ_right) the fins do at time t in the current stroke (the previous stroke's during the lag)."""
+        s = self.state
+        if self.lag > 0.0 and t < self.lag_end() - 1e-12 and s.previous_left is not None:
+            return s.previous_left, s.previous_right
+        return s.delta_left, s.delta_right
 
     def phase(self, t: float) -> float:
         """Stroke phase s = (t - t_stroke)·f ∈ [0, 1]."""
         return (t - self.state.stroke_start) / self.period
 
     def load(self, t: float) -> np.ndarray:
-        """τ_pec(t) (6,) with the latched δ; t must lie in the current stroke (call advance first)."""
-        s = self.state
-        return fin_pair_load(s.delta_left, s.delta_right, self.phase(t), self.params, self.mode, self.table)
+        """τ_pec(t) (6,) with the applied δ; t must lie in the current stroke (call advance first)."""
+        dl, dr = self.applied(t)
+        return fin_pair_load(dl, dr, self.phase(t), self.params, self.mode, self.table)
 
     def copy(self) -> PectoralFinPair:
         return PectoralFinPair(self.params, self.mode, table=self.table, state=self.state)

@@ -12,11 +12,26 @@ import dataclasses
 
 from biouuv.slave import BiouuvSlave, Var
 
-from .parameters import NRLParameters
+from .parameters import PARAMETER_SETS, NRLParameters, parameter_set
 
-DEFAULTS = NRLParameters()
+#: The parameter set every NRL FMU takes (parameters.parameter_set); the FMUs' defaults are the identified set's.
+PARAMETER_SET = Var(
+    "parameter_set",
+    "parameter",
+    "identified",
+    description="NRL parameter set: estimated | identified (parameters.parameter_set); the same on every NRL "
+    "FMU of one vehicle (its trim values depend on it)",
+    choices=PARAMETER_SETS,
+)
+DEFAULTS = parameter_set("identified")
 
-#: The external body load τ = (X, Y, Z, K, M, N) at the CB in body axes (paper eq. 4.8: the fins').
+
+def parameters_of(slave: BiouuvSlave) -> NRLParameters:
+    """The NRLParameters of the slave's ``parameter_set``."""
+    return parameter_set(str(slave.get("parameter_set")))
+
+
+#: The external body load τ = (X, Y, Z, K, M, N) at the origin O (the hull's centre) in body axes (eq. 4.8).
 TAU_COMPONENTS = (
     ("N", "X: surge force"),
     ("N", "Y: sway force"),
@@ -30,23 +45,22 @@ TAU_COMPONENTS = (
 def tau_variables(causality: str, suffix: str = "", depends: tuple[str, ...] = ()) -> tuple[Var, ...]:
     """``tau[1]``..``tau[6]`` with the unit of each component (N for forces, N.m for moments)."""
     return tuple(
-        Var(f"tau[{i}]", causality, 0.0, unit, f"{text} in body axes at the CB{suffix}", depends=depends)
+        Var(f"tau[{i}]", causality, 0.0, unit, f"{text} in body axes at the hull's centre{suffix}", depends=depends)
         for i, (unit, text) in enumerate(TAU_COMPONENTS, start=1)
     )
 
 
-#: Vehicle parameters an FMU may override (the rest of NRLParameters keeps its defaults).
+#: Vehicle parameters an FMU may override (the rest comes from the parameter set; weight, buoyancy and their
+#: centres follow from its mass budget, mass_budget.py, and are not parameters).
 VEHICLE_PARAMETERS = (
+    PARAMETER_SET,
     Var("rho", "parameter", DEFAULTS.rho, "kg/m3", "water density (estimate: laboratory tank)", min=1.0),
-    Var("net_weight", "parameter", DEFAULTS.net_weight, "N", "W - B, net weight (estimate, REFERENCE B5)"),
-    Var("x_G", "parameter", DEFAULTS.x_G, "m", "centre of gravity ahead of the CB (estimate)", min=-0.05, max=0.05),
-    Var("z_G", "parameter", DEFAULTS.z_G, "m", "centre of gravity below the CB (estimate)", min=-0.05, max=0.05),
     Var(
         "fin_x",
         "parameter",
         DEFAULTS.fin_x,
         "m",
-        "fin root x, for the level-flight trim only (the fin loads come in through tau)",
+        "fin root x, for the level-flight trim and the mass budget (the fin loads come in through tau)",
         min=-0.2,
         max=0.2,
     ),
@@ -63,8 +77,9 @@ VEHICLE_PARAMETERS = (
 
 
 def vehicle_parameters(slave: BiouuvSlave) -> NRLParameters:
-    """NRLParameters with the values of :data:`VEHICLE_PARAMETERS` read from ``slave``."""
-    return dataclasses.replace(DEFAULTS, **{v.name: float(slave.get(v.name)) for v in VEHICLE_PARAMETERS})
+    """The slave's parameter set with the values of :data:`VEHICLE_PARAMETERS` read from ``slave``."""
+    values = {v.name: float(slave.get(v.name)) for v in VEHICLE_PARAMETERS if v is not PARAMETER_SET}
+    return dataclasses.replace(parameters_of(slave), **values)
 
 
 #: Dive-plane motion outputs (state outputs: no input feeds through).

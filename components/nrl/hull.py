@@ -45,8 +45,13 @@ _GX, _GW = np.polynomial.legendre.leggauss(_N_FACE)
 
 
 def hull_lift_slope(params: NRLParameters) -> float:
-    """C_Lα = π AR / 2 on the planform area S = W·L, AR = W/L (slender flat plate) [1/rad]."""
-    return 0.5 * np.pi * params.hull.aspect_ratio
+    """C_Lα = f · π AR / 2 on the planform area S = W·L, AR = W/L (slender flat plate, f = 1 estimated) [1/rad]."""
+    return params.coefficients.lift_slope_factor * 0.5 * np.pi * params.hull.aspect_ratio
+
+
+def tail_lift_slope(tail, params: NRLParameters) -> float:
+    """dC_L/dα of a tail plate [1/rad]: Helmbold's slope times the tails' factor (1 estimated)."""
+    return params.coefficients.tail_lift_slope_factor * tail.lift_slope
 
 
 def hull_side_force_slope(params: NRLParameters) -> float:
@@ -138,16 +143,18 @@ def hull_load(nu: np.ndarray, params: NRLParameters) -> np.ndarray:
     ht = params.horizontal_tail
     xh = ht.x_aerodynamic_centre
     w_h = w - xh * q
-    z_h = -half_rho * ht.area * ht.lift_slope * au * ((1.0 - coef.downwash_gradient) * w - xh * q)
+    z_h = -half_rho * ht.area * tail_lift_slope(ht, params) * au * ((1.0 - coef.downwash_gradient) * w - xh * q)
     z_h += -half_rho * coef.crossflow_cd * ht.area * w_h * abs(w_h)
     tau[2] += z_h
     tau[4] += -xh * z_h
-    tau[3] += -half_rho * ht.area * ht.lift_slope * au * ht.span**2 / 12.0 * p
+    tau[3] += -half_rho * ht.area * tail_lift_slope(ht, params) * au * ht.span**2 / 12.0 * p
 
     vt = params.vertical_tail
     xv, zv = vt.x_aerodynamic_centre, vt.z_centroid
     v_t = v + xv * r - zv * p
-    y_v = -half_rho * vt.area * vt.lift_slope * au * v_t - half_rho * coef.crossflow_cd * vt.area * v_t * abs(v_t)
+    y_v = -half_rho * vt.area * tail_lift_slope(
+        vt, params
+    ) * au * v_t - half_rho * coef.crossflow_cd * vt.area * v_t * abs(v_t)
     tau[1] += y_v
     tau[3] += -zv * y_v
     tau[5] += xv * y_v
@@ -166,8 +173,8 @@ def hull_derivatives(params: NRLParameters) -> dict[str, float]:
     xcp = centre_of_pressure(params)
     ht, vt = params.horizontal_tail, params.vertical_tail
     xh, xv, zv = ht.x_aerodynamic_centre, vt.x_aerodynamic_centre, vt.z_centroid
-    kh = 0.5 * rho * ht.area * ht.lift_slope
-    kv = 0.5 * rho * vt.area * vt.lift_slope
+    kh = 0.5 * rho * ht.area * tail_lift_slope(ht, params)
+    kv = 0.5 * rho * vt.area * tail_lift_slope(vt, params)
     kl = 0.5 * rho * S * hull_lift_slope(params)
     ks = 0.5 * rho * AS * hull_side_force_slope(params)
     A = added_mass_matrix(params)

@@ -2,6 +2,8 @@
 
 g(η) is on the left of M ν̇ + C ν + D ν + g(η) = τ. Fossen's six rows are used; the paper's printed
 N_HS (with z_G where Fossen has x_G) is a misprint (with it, pitch would drive yaw): REFERENCE B1.
+The paper puts the origin at the centre of buoyancy (r_B = 0); here the origin is the hull's centre and the
+mass budget gives W, B and both centres (the flooded hull's r_B is the centroid of the solids' volume).
 """
 
 from __future__ import annotations
@@ -12,7 +14,12 @@ from .parameters import NRLParameters
 
 
 def restoring_forces(eta: np.ndarray, params: NRLParameters) -> np.ndarray:
-    """g(η) [N, N·m] for weight W at r_G and buoyancy B at r_B (here the origin, r_B = 0).
+    """g(η) [N, N·m] for the weight W at r_G and the buoyancy B at r_B of the mass budget (:func:`restoring`)."""
+    return restoring(eta, params.weight, params.buoyancy, params.r_G, params.r_B)
+
+
+def restoring(eta: np.ndarray, W: float, B: float, r_G: np.ndarray, r_B: np.ndarray) -> np.ndarray:
+    """g(η) [N, N·m] for weight W [N] at r_G and buoyancy B [N] at r_B [m] (body axes at O).
 
     g = [ (W-B) sθ,
           -(W-B) cθ sφ,
@@ -22,9 +29,8 @@ def restoring_forces(eta: np.ndarray, params: NRLParameters) -> np.ndarray:
           -(x_G W - x_B B) cθ sφ - (y_G W - y_B B) sθ ]
     """
     phi, theta = float(eta[3]), float(eta[4])
-    W, B = params.weight, params.buoyancy
-    xg, yg, zg = params.r_G
-    xb, yb, zb = params.r_B
+    xg, yg, zg = r_G
+    xb, yb, zb = r_B
     sf, cf, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
     net = W - B
     mx, my, mz = xg * W - xb * B, yg * W - yb * B, zg * W - zb * B
@@ -40,6 +46,7 @@ def restoring_forces(eta: np.ndarray, params: NRLParameters) -> np.ndarray:
     )
 
 
-def dive_plane_restoring(theta: float, params: NRLParameters) -> np.ndarray:
-    """Surge, heave, pitch rows of g(η) at φ = 0: [(W-B) sθ, -(W-B) cθ, z_G W sθ + x_G W cθ] (eq. 5.1)."""
-    return restoring_forces(np.array([0.0, 0.0, 0.0, 0.0, theta, 0.0]), params)[[0, 2, 4]]
+def dive_plane_restoring(theta: float, W: float, B: float, r_G: np.ndarray, r_B: np.ndarray) -> np.ndarray:
+    """Surge, heave, pitch rows of g(η) at φ = 0 (eq. 5.1):
+    [(W-B) sθ, -(W-B) cθ, (z_G W - z_B B) sθ + (x_G W - x_B B) cθ]."""
+    return restoring(np.array([0.0, 0.0, 0.0, 0.0, theta, 0.0]), W, B, r_G, r_B)[[0, 2, 4]]

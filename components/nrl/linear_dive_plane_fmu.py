@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 from biouuv.components.nrl.fmu_variables import (
     DIVE_PLANE_OUTPUTS,
@@ -27,7 +26,7 @@ from biouuv.components.nrl.fmu_variables import (
     tau_variables,
     vehicle_parameters,
 )
-from biouuv.components.nrl.trim import linearise_dive_plane
+from biouuv.components.nrl.trim import linearise_dive_plane, zoh
 from biouuv.components.nrl.vehicle import DIVE
 from biouuv.slave import BiouuvSlave, Var
 
@@ -52,14 +51,9 @@ class LinearDivePlane(BiouuvSlave):
         self.state_vector = self.x_trim + np.array([0.0, self.get("depth0"), 0.0, 0.0, 0.0, 0.0])
 
     def _transition(self, h: float) -> tuple[np.ndarray, np.ndarray]:
-        """(Φ, Γ) for step h: expm([[A, I], [0, 0]] h) = [[Φ, Γ], [0, I]]."""
+        """(Φ, Γ) for step h: the zero-order hold of (A, I) (trim.zoh), cached per step size."""
         if h not in self.discrete:
-            n = self.A.shape[0]
-            aug = np.zeros((2 * n, 2 * n))
-            aug[:n, :n] = self.A
-            aug[:n, n:] = np.eye(n)
-            e = expm(aug * h)
-            self.discrete[h] = (e[:n, :n], e[:n, n:])
+            self.discrete[h] = zoh(self.A, np.eye(self.A.shape[0]), h)
         return self.discrete[h]
 
     def step(self, t: float, h: float) -> None:

@@ -27,96 +27,99 @@ import numpy as np
 
 from biouuv.step_response import step_metrics
 
-from .depth_control import KQ_DEFAULT, TS_DEFAULT
-from .parameters import NRLParameters
+from .depth_control import KQ_DEFAULT, SAMPLINGS, TS_DEFAULT
+from .paper_plant import PAPER_LOOP, PAPER_MARGINS, PAPER_TS, paper_polynomials  # noqa: F401 - re-exported
+from .parameters import NRLParameters, parameter_set
 from .trim import (  # noqa: F401 - re-exported: the analysis API of this module
+    REDUCED_STATES,
     STATE_NAMES,
     find_trim,
     hover_bias,
     linearise_dive_plane,
     nominal_point,
     numerical_jacobian,
+    pitch_rate_loop,
+    reduced_dive_plane,
+    zoh_delayed,
 )
 
-# Paper eq. 6.3 (discrete plant with the K_q loop, Ts = 1 s)
-PAPER_TF_GAIN = 0.0595
-PAPER_TF_ZEROS = (-1.153, 0.761, 0.536, -0.0119)
-PAPER_TF_POLES = (1.0, 0.768, 0.761, 0.368, 0.121)
-PAPER_MARGINS = {"gm_db": 17.2, "wg": 0.681, "pm_deg": 50.3, "wp": 0.192}
-
-
-def _reduced(lin: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Drop x (index 0): nothing depends on it. States [z, θ, u, w, q]."""
-    keep = [1, 2, 3, 4, 5]
-    return lin["A"][np.ix_(keep, keep)], lin["B_forces"][keep, :]
+PAPER_LOOP_TOLERANCES = {"gm_db": 0.3, "wg": 0.03, "pm_deg": 1.0, "wp": 0.03}  # dB, relative, degrees, relative
 
 
 def depth_transfer_function(lin: dict, kq: float = KQ_DEFAULT, ts: float = TS_DEFAULT, sign: float = -1.0):
-    """Paper eq. 6.2-6.3: discrete P(z) = depth / (-δ) with the K_q loop closed (continuous), ZOH at ts.
-
-    Lift only (as the paper: the thrust fit is quadratic and left out): A' = A - k B_L C_q (k = lift slope
-    · K_q, δ = δ_c - K_q q), B' = lift slope · B_L; output z. ``sign`` = -1 returns depth per unit δ
-    reduction (positive gain like eq. 6.3). Returns (continuous ss, discrete tf).
-    """
-    A, Bf = _reduced(lin)
-    BL = Bf[:, [1]]
-    k = lin["lift_slope"]
-    Cq = np.zeros((1, 5))
-    Cq[0, 4] = 1.0
-    Cz = np.zeros((1, 5))
-    Cz[0, 0] = 1.0
-    Ak = A - kq * k * BL @ Cq
-    sysc = control.ss(Ak, sign * k * BL, Cz, 0.0)
+    """Paper eq. 6.2-6.3: discrete P(z) = depth / (-δ) with the K_q loop closed (continuous), ZOH at ts
+    (:func:`trim.pitch_rate_loop`). Returns (continuous ss, discrete tf)."""
+    Ak, Bk, Cz = pitch_rate_loop(lin, kq, sign)
+    sysc = control.ss(Ak, Bk, Cz, 0.0)
     sysd = control.sample_system(sysc, ts, method="zoh")
     return sysc, control.minreal(control.ss2tf(sysd), tol=1e-9, verbose=False)
 
 
-def implemented_discrete_model(lin: dict, ts: float = TS_DEFAULT) -> dict:
+def implemented_discrete_model(lin: dict, ts: float = TS_DEFAULT, sampling: str = "mean", lag: float = 0.0) -> dict:
     """Exact discrete model of the plant as depth_control sees it (no K_q loop): F, G, C_z, C_q.
 
     The controller's sampling (``depth_control.SampleSchedule``): augment [z, θ, u, w, q] with s = ∫z dt and
-    discretise with ZOH (δ held over the sample); the averages over the last sample are z̄_k = (s_k - s_{k-1})/ts
-    and q̄_k = (θ_k - θ_{k-1})/ts, kept exact by delay states s_{k-1}, θ_{k-1}. State deviations from the
-    operating point; input δ - δ0.
+    discretise with ZOH (δ held over the sample); with ``sampling`` "mean" the controller sees the averages
+    over the last sample z̄_k = (s_k - s_{k-1})/ts and q̄_k = (θ_k - θ_{k-1})/ts (delay states s_{k-1},
+    θ_{k-1}), with "instant" the values z_k, q_k at the sample. The fins' actuation lag τ = ``lag`` applies
+    δ_{k-1} for the first τ of each sample (trim.zoh_delayed; a delay state keeps δ_{k-1}). State deviations
+    from the operating point; input δ - δ0.
     """
-    A, _ = _reduced(lin)
-    B = lin["B_delta"][[1, 2, 3, 4, 5], :]
+    A, _ = reduced_dive_plane(lin)
+    B = lin["B_delta"][list(REDUCED_STATES), :]
     n = A.shape[0]
     Aa = np.zeros((n + 1, n + 1))
     Aa[:n, :n] = A
     Aa[n, 0] = 1.0
     Ba = np.vstack([B, [[0.0]]])
-    sysd = control.sample_system(control.ss(Aa, Ba, np.eye(n + 1), 0.0), ts, method="zoh")
-    N = n + 3
+    Phi, Gamma0, Gamma1 = zoh_delayed(Aa, Ba, ts, lag)
+    N = n + 4
     F = np.zeros((N, N))
     G = np.zeros((N, 1))
-    F[: n + 1, : n + 1] = np.asarray(sysd.A)
-    G[: n + 1] = np.asarray(sysd.B)
+    F[: n + 1, : n + 1] = Phi
+    F[: n + 1, [n + 3]] = Gamma1  # δ_{k-1} during the lag
+    G[: n + 1] = Gamma0
     F[n + 1, n] = 1.0  # s_{k-1}
     F[n + 2, 1] = 1.0  # θ_{k-1}
+    G[n + 3, 0] = 1.0  # δ_k, kept for the next sample
     Cz = np.zeros((1, N))
-    Cz[0, n], Cz[0, n + 1] = 1.0 / ts, -1.0 / ts
     Cq = np.zeros((1, N))
-    Cq[0, 1], Cq[0, n + 2] = 1.0 / ts, -1.0 / ts
+    if sampling == "mean":
+        Cz[0, n], Cz[0, n + 1] = 1.0 / ts, -1.0 / ts
+        Cq[0, 1], Cq[0, n + 2] = 1.0 / ts, -1.0 / ts
+    elif sampling == "instant":
+        Cz[0, 0] = 1.0
+        Cq[0, 4] = 1.0
+    else:
+        raise ValueError(f"unknown sampling {sampling!r}; choose one of {SAMPLINGS}")
     return {"F": F, "G": G, "Cz": Cz, "Cq": Cq, "ts": ts}
 
 
-def implemented_depth_plant(lin: dict, kq: float = KQ_DEFAULT, ts: float = TS_DEFAULT, sign: float = -1.0):
-    """Discrete plant as depth_control runs it: averaged depth per unit δ_c reduction, with the sampled
-    pitch-rate loop δ_k = δ_c,k - K_q q̄_k closed (see implemented_discrete_model)."""
-    d = implemented_discrete_model(lin, ts)
+def implemented_depth_plant(
+    lin: dict,
+    kq: float = KQ_DEFAULT,
+    ts: float = TS_DEFAULT,
+    sign: float = -1.0,
+    sampling: str = "mean",
+    lag: float = 0.0,
+):
+    """Discrete plant as depth_control runs it: the sampled depth per unit δ_c reduction, with the sampled
+    pitch-rate loop δ_k = δ_c,k - K_q q_k closed (see implemented_discrete_model)."""
+    d = implemented_discrete_model(lin, ts, sampling, lag)
     Fk = d["F"] - kq * d["G"] @ d["Cq"]
     sys = control.ss(Fk, sign * d["G"], d["Cz"], 0.0, ts)
     return control.minreal(control.ss2tf(sys), tol=1e-6, verbose=False)
 
 
-def simulate_discrete_depth_step(lin: dict, config, step: float = 1.0, n: int = 100, band: float | None = None) -> dict:
+def simulate_discrete_depth_step(
+    lin: dict, config, step: float = 1.0, n: int = 100, band: float | None = None, lag: float = 0.0
+) -> dict:
     """A ``step`` [m] depth change on the exact discrete linear model with the real DepthController
-    (saturation, anti-windup, K_q), started bumpless at the operating point. Depth in m from trim;
-    settling band ±``band`` m (default 5 % of the step: 5 cm for 1 m)."""
+    (saturation, anti-windup, K_q, its sampling), started bumpless at the operating point, the fins'
+    actuation lag ``lag``. Depth in m from trim; settling band ±``band`` m (default 5 % of the step)."""
     from .depth_control import DepthController
 
-    d = implemented_discrete_model(lin, config.ts)
+    d = implemented_discrete_model(lin, config.ts, config.sampling, lag)
     F, G, Cz, Cq = d["F"], d["G"], d["Cz"], d["Cq"]
     d0 = lin["delta0"]
     ctrl = DepthController(config)
@@ -178,7 +181,7 @@ def design_depth_pid(
     """
     from .depth_control import DepthControllerConfig
 
-    params = params or NRLParameters()
+    params = params or parameter_set()
     lin = linearise_dive_plane(params)
     P = implemented_depth_plant(lin, kq, ts)
     kp_grid = np.round(np.arange(0.5, 12.01, 0.5), 3) if kp_grid is None else kp_grid
@@ -211,11 +214,61 @@ def design_depth_pid(
     return best
 
 
-def paper_transfer_function(ts: float = TS_DEFAULT):
-    """The paper's eq. 6.3 as a python-control discrete TF."""
-    num = PAPER_TF_GAIN * np.poly(PAPER_TF_ZEROS)
-    den = np.poly(PAPER_TF_POLES)
+def paper_transfer_function(ts: float = PAPER_TS):
+    """The paper's eq. 6.3 as a python-control discrete TF (:mod:`paper_plant`)."""
+    num, den = paper_polynomials()
     return control.tf(num, den, ts)
+
+
+def lag_factor(lag: float, ts: float = PAPER_TS):
+    """(1 - f) + f z⁻¹, f = lag/ts: a lag τ < Ts in a sampled loop whose plant sees the sample mean of its input
+    (the input δ_{k-1} for τ, δ_k for the rest: paper_plant.PaperPlant)."""
+    f = lag / ts
+    return control.tf([1.0 - f, f], [1.0, 0.0], ts)
+
+
+def paper_loop(kp: float, ki: float, lag: float, ts: float = PAPER_TS):
+    """L(z) = C_PI(z) · ((1 - f) + f z⁻¹) · P_6.3(z): the paper's loop with a PI and a loop lag."""
+    return pid_transfer_function(kp, ki, 0.0, ts) * lag_factor(lag, ts) * paper_transfer_function(ts)
+
+
+def paper_loop_errors(m: dict) -> dict:
+    """The margins' errors against the paper in units of PAPER_LOOP_TOLERANCES (|e| ≤ 1 is within tolerance)."""
+    p, tol = PAPER_MARGINS, PAPER_LOOP_TOLERANCES
+    return {
+        "gm_db": (m["gm_db"] - p["gm_db"]) / tol["gm_db"],
+        "wg": (m["wg"] / p["wg"] - 1.0) / tol["wg"],
+        "pm_deg": (m["pm_deg"] - p["pm_deg"]) / tol["pm_deg"],
+        "wp": (m["wp"] / p["wp"] - 1.0) / tol["wp"],
+    }
+
+
+def fit_paper_loop(ki: float | None = None, start=(0.5, 0.0, 0.16)) -> dict:
+    """Least squares of (Kp, Ki, τ) on the four reported margins in tolerance units (Ki fixed if given);
+    Kp in [0.05, 2] 1/m, Ki in [0, 0.5] 1/(m·s), τ in [0, Ts)."""
+    from scipy.optimize import least_squares
+
+    def errors(x):
+        kp, k_i, lag = (x[0], x[1], x[2]) if ki is None else (x[0], ki, x[1])
+        return np.array(list(paper_loop_errors(margins(paper_loop(kp, k_i, lag), points=4000)).values()))
+
+    x0 = np.array(start) if ki is None else np.array([start[0], start[2]])
+    lo = [0.05, 0.0, 0.0] if ki is None else [0.05, 0.0]
+    hi = [2.0, 0.5, 0.99 * PAPER_TS] if ki is None else [2.0, 0.99 * PAPER_TS]
+    sol = least_squares(errors, x0, bounds=(lo, hi), diff_step=1e-4)
+    kp, k_i, lag = (sol.x[0], sol.x[1], sol.x[2]) if ki is None else (sol.x[0], ki, sol.x[1])
+    m = margins(paper_loop(kp, k_i, lag))
+    return {"kp": float(kp), "ki": float(k_i), "lag": float(lag), "margins": m, "errors": paper_loop_errors(m)}
+
+
+def paper_loop_ki_max(tolerance: float = 1.0, hi: float = 0.2) -> float:
+    """The largest Ki for which a refit of (Kp, τ) still keeps all four margins within the tolerances."""
+    lo = 0.0
+    for _ in range(14):
+        mid = 0.5 * (lo + hi)
+        e = fit_paper_loop(ki=mid)["errors"]
+        lo, hi = (mid, hi) if max(abs(v) for v in e.values()) <= tolerance else (lo, mid)
+    return lo
 
 
 def pid_transfer_function(kp: float, ki: float, kd: float, ts: float = TS_DEFAULT):
@@ -266,7 +319,7 @@ def margins(loop, w_min: float = 1e-5, points: int = 20000) -> dict:
 
 def steady_depth_rate(A: np.ndarray, B: np.ndarray) -> float:
     """Steady depth rate per unit input [m/s] of a linear dive plane ẋ = A x + B u with states
-    [z, θ, u, w, q] (the reduced model of :func:`_reduced`): after a unit input step θ, u, w and q settle
+    [z, θ, u, w, q] (:func:`trim.reduced_dive_plane`): after a unit input step θ, u, w and q settle
     (x_r = -A_rr⁻¹ B_r) while z, which nothing depends on, integrates at ż = A_zr x_r + B_z. Closed form
     from the state space, no transfer-function algebra; a pitch-rate loop does not change it (q = 0 there)."""
     A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float).reshape(-1)
@@ -278,7 +331,7 @@ def steady_depth_rate(A: np.ndarray, B: np.ndarray) -> float:
 
 def depth_rate_per_delta(lin: dict) -> float:
     """:func:`steady_depth_rate` of the linearised vehicle per unit δ (lift and thrust, no K_q loop) [m/s]."""
-    return steady_depth_rate(_reduced(lin)[0], lin["B_delta"][[1, 2, 3, 4, 5], 0])
+    return steady_depth_rate(reduced_dive_plane(lin)[0], lin["B_delta"][list(REDUCED_STATES), 0])
 
 
 def zpk(tf) -> dict:

@@ -9,12 +9,16 @@ Values the paper does not give are **estimates**; each carries its reasoning in 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from biouuv.units import G0, INCH
+
+from .mass_budget import BudgetSpec, MassProperties, mass_properties
+from .paper_plant import PAPER_LOOP
 
 # Hull as printed in the paper (section 2): 13 in long, 7 in wide, 1.3 in high.
 HULL_LENGTH = 13.0 * INCH
@@ -152,6 +156,10 @@ class HullCoefficients:
     # Estimate: downwash the hull induces at the horizontal tail, dε/dα. Lifting line far behind the
     # wing gives 2 C_Lα / (π AR) = 1.0 for this hull; at its trailing edge about half of that.
     downwash_gradient: float = 0.5
+    # Factors on the plate-theory lift slopes of the hull (π AR / 2 = 0.846/rad) and of the tails (Helmbold);
+    # 1 in the estimated set. The identification (components/nrl/identification.py) moves them within bounds.
+    lift_slope_factor: float = 1.0
+    tail_lift_slope_factor: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -177,6 +185,16 @@ class FinFits:
     phase_lateral: float = 0.0
     delta_min: float = 0.0
     delta_max: float = 1.0
+    # k_T: scale of the whole thrust (mean and ripple) on REFERENCE B5's estimate; 1 estimated, identified
+    # against eq. 6.3 (it sets the trim speed u0, which the paper does not state).
+    thrust_scale: float = 1.0
+    # τ [s]: actuation lag, the fin does the previous stroke's δ for the first τ of a new stroke (0 estimated;
+    # identified from the paper's margins, linearise.PAPER_LOOP).
+    actuation_lag: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.actuation_lag < self.period:
+            raise ValueError(f"actuation_lag = {self.actuation_lag} s must lie in [0, {self.period}) (one stroke)")
 
     @property
     def period(self) -> float:
@@ -185,92 +203,154 @@ class FinFits:
 
 
 @dataclass(frozen=True)
+class AddedMassFactors:
+    """Three-dimensional corrections of the hull's strip-theory added mass (paper eq. 4.2), heave and pitch.
+
+    Strip theory (C_A = 1 per section) ignores the flow round the ends of a finite plate, so it overestimates.
+    The hull's strip block M_hull is scaled as S M_hull S, S = diag(1, 1, √f_heave, 1, √f_pitch, 1) (stays
+    symmetric positive definite; Z_q̇ scales with √(f_heave f_pitch)). Bounds: 1 (strip theory) down to the
+    exact three-dimensional value of a thin elliptic disk of the hull's planform ratio 7:13 (Lamb,
+    Hydrodynamics §373: 0.81 in heave, 0.63 in pitch, :func:`added_mass.elliptic_disk_factors`) lowered by
+    0.9 for a rectangle's corners (a square plate carries 0.58 of its strip value against the circular disk's
+    2/π = 0.64): [0.70, 1] and [0.55, 1]. The estimated set keeps strip theory, as the paper does.
+    """
+
+    heave: float = 1.0
+    pitch: float = 1.0
+
+
+@dataclass(frozen=True)
 class NRLParameters:
-    """Full parameter set of the NRL vehicle (REFERENCE B4/B5)."""
+    """Full parameter set of the NRL vehicle (REFERENCE B4/B5; mass budget: :mod:`mass_budget`).
+
+    Weight, buoyancy, their centres and the moving body's mass and inertia are not parameters: they follow
+    from the part table ``budget`` (:func:`mass_budget.mass_properties`). The body frame's origin O is the
+    hull's geometric centre (where the added mass and the hull loads are computed); with the flooded hull the
+    centre of buoyancy r_B is the centroid of the solids' volume, a millimetre from O.
+    """
 
     rho: float = 1000.0  # kg/m³, laboratory tank fresh water (REFERENCE B5)
     g: float = G0  # m/s²
     hull: HullGeometry = field(default_factory=HullGeometry)
-    # W - B [N]. The paper's "2.2 lb dry weight" cannot be right (the prism displaces 1.94 L → 19 N of
-    # buoyancy vs 9.8 N); REFERENCE B4/B5: mass = ρV + 0.034 kg, "slightly negatively buoyant".
-    net_weight: float = 0.034 * G0
-    x_G: float = 0.0  # m, estimate (REFERENCE B5)
-    # z_G = +10 mm below the CB (estimate; REFERENCE B5 says +5 mm, itself an unsupported guess: "bottom-heavy,
-    # stable in pitch/roll"). 10 mm is as plausible for a 33 mm-high hull with its battery pack at the
-    # bottom, and it is what lets B5's fin position (fin_x below) meet the spec: the doubled restoring
-    # moment z_G·W·sinθ (W = 19.4 N) resists the nose-up moment of the fin lift ahead of the CB, so the
-    # rigid-fin vehicle sinks less nose-up (open loop at δ = 0: θ 2.4° against 4.5°, speed 0.118 against
-    # 0.096 m/s) and the speed ratio falls from 2.72 to 2.32. Measured with the previous gains 9.5/0.1/3.0
-    # (python tools/nrl_stability.py --fin-x-sweep --kp 9.5 --ki 0.1 --kd 3; 1 m step, 5 cm band):
-    #   fin_x  z_G    speed ratio  trim δ  θ trim  nonlinear os/settling  linear os/settling
-    #   0      5 mm   2.309        0.518   0°      1.4 % / 44.8 s         0.2 % / 78.2 s  (the previous default)
-    #   0.03   5 mm   2.721        0.273   5.57°   3.1 % / 45.4 s         2.4 % / 50.0 s  (B5 as printed)
-    #   0.03   10 mm  2.321        0.342   2.87°   2.5 % / 45.9 s         1.8 % / 52.1 s  (this default)
-    #   0.015  10 mm  2.247        0.404   1.57°   2.3 % / 44.9 s         1.4 % / 54.1 s
-    #   0.03   15 mm  2.226        0.384   1.93°   2.4 % / 44.9 s         1.6 % / 51.6 s
-    # (spec: ratio 1.6-2.4, paper Fig. 6 ≈ 2; the 1 m step within 5 cm by 60 s, overshoot ≤ 30 %; paper
-    # Fig. 10: linear ≈ nonlinear.) With the gains designed for this default (depth_control.DEFAULT_GAINS)
-    # the same command without --kp/--ki/--kd gives 0.51 % / 45.9 s nonlinear, 0.23 % / 52.1 s linear here.
-    z_G: float = 0.010  # m below the CB
-    # Fin roots x = +0.03 m ahead of the CB (REFERENCE B5: "fins at the sides, ahead of the centre").
-    # The lift ahead of the CB pitches the vehicle nose-up, so level flight trims below the hover bias
-    # (δ = 0.342, θ = +2.87° with z_G = 10 mm; the hull's loads at that α carry part of W - B).
-    # Evidence of the alternative, kept (tests/nrl/test_nrl_simulate_open_loop.py measures each case): with
-    # B5's z_G = 5 mm, x = +0.03 m gives the speed ratio 2.72, outside the spec 1.6-2.4 (the rigid-fin
-    # vehicle sinks 4.5° nose-up and (W - B) sinθ and the α-drag eat its small thrust; trim δ 0.273). The
-    # previous default moved the fin roots to the CB instead (x = 0, z_G = 5 mm): ratio 2.31, trim at the
-    # hover bias δ0 = 0.518 at θ = 0 — but with no lift moment a heave velocity pitches the hull
-    # (M_uw > 0) so that -u sinθ opposes it, the steady depth rate per unit δ drops from -0.082 to
-    # -0.024 m/s (linearised), the 1 m step holds δ at 0 until 44 s (nonlinear) / 77 s (linear) and
-    # the linearised model settles at 78 s against 45 s (no Fig. 10 agreement). Keeping B5's x and a
-    # lower CG meets all three criteria at once.
+    budget: BudgetSpec = field(default_factory=BudgetSpec)
+    # Fin roots x = +0.03 m ahead of O (REFERENCE B5: "fins at the sides, ahead of the centre"); the trim lead
+    # balances their lift moment in hover (mass_budget: level hover), so the vehicle trims level at δ = 0.5
+    # when still, and the forward-flight trim follows from the hull loads.
     fin_x: float = 0.03  # m
     fin_y: float = 0.10  # m, ± (left fin at -y, right at +y), REFERENCE B5
     fin_z: float = 0.0  # m, REFERENCE B5
     horizontal_tail: TailPlane = field(default_factory=_default_horizontal_tail)
     vertical_tail: TailPlane = field(default_factory=_default_vertical_tail)
     coefficients: HullCoefficients = field(default_factory=HullCoefficients)
+    added_mass: AddedMassFactors = field(default_factory=AddedMassFactors)
     fins: FinFits = field(default_factory=FinFits)
 
+    def __hash__(self) -> int:
+        # the models cache matrices per parameter set (lru_cache): hash the nested fields once per instance
+        cached = self.__dict__.get("_hash")
+        if cached is None:
+            cached = hash(tuple(getattr(self, f.name) for f in dataclasses.fields(self)))
+            object.__setattr__(self, "_hash", cached)
+        return cached
+
     @property
-    def buoyancy(self) -> float:
-        """B = ρ g V [N]."""
-        return self.rho * self.g * self.hull.volume
+    def mass_properties(self) -> MassProperties:
+        """The closed mass budget (cached per parameter set)."""
+        return mass_properties(self)
 
     @property
     def weight(self) -> float:
-        """W = B + (W - B) [N]."""
-        return self.buoyancy + self.net_weight
+        """W = m_s g of the solids (2.2 lb) [N]."""
+        return self.mass_properties.weight
+
+    @property
+    def buoyancy(self) -> float:
+        """B = ρ g V of the solids' volume [N]."""
+        return self.mass_properties.buoyancy
+
+    @property
+    def net_weight(self) -> float:
+        """W − B [N] (F̄_L(0.5) = 0.329 N by the budget's closing rule)."""
+        return self.mass_properties.net_weight
 
     @property
     def mass(self) -> float:
-        """m = W / g [kg] (= ρV + 0.034 kg by default, 1.973 kg)."""
-        return self.weight / self.g
+        """m of the moving body, solids + entrained water [kg] (M_RB)."""
+        return self.mass_properties.moving_mass
 
     @property
     def r_G(self) -> np.ndarray:
-        """Centre of gravity in body axes (x_G, 0, z_G) [m] (x–z plane symmetry, eq. 3.3)."""
-        return np.array([self.x_G, 0.0, self.z_G])
+        """Centre of gravity of the weight (x_G, 0, z_G) [m], in g(η)."""
+        return self.mass_properties.r_G
 
     @property
     def r_B(self) -> np.ndarray:
-        """Centre of buoyancy: the body origin."""
-        return np.zeros(3)
+        """Centre of buoyancy (x_B, 0, z_B) [m], in g(η)."""
+        return self.mass_properties.r_B
 
     @property
-    def inertia_cg(self) -> np.ndarray:
-        """Rigid inertia about the CG [kg·m²]: uniform box, I_x = m(W²+H²)/12, … (REFERENCE B5)."""
-        m, L, W, H = self.mass, self.hull.length, self.hull.width, self.hull.height
-        return np.diag([m * (W**2 + H**2) / 12, m * (L**2 + H**2) / 12, m * (L**2 + W**2) / 12])
+    def r_M(self) -> np.ndarray:
+        """Centre of mass of the moving body (solids + entrained water) [m], in M_RB."""
+        return self.mass_properties.r_M
+
+    @property
+    def x_G(self) -> float:
+        return float(self.r_G[0])
+
+    @property
+    def z_G(self) -> float:
+        return float(self.r_G[2])
 
     @property
     def inertia_origin(self) -> np.ndarray:
-        """I_0 about the CB (parallel axes): I_0 = I_CG + m (|r_G|² 1 - r_G r_Gᵀ) [kg·m²]."""
-        r = self.r_G
-        return self.inertia_cg + self.mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
+        """I_O of the moving body about O [kg·m²] (the parts as boxes, the entrained water)."""
+        return self.mass_properties.inertia_origin
 
     def fin_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """Left and right fin root positions (x_l, y_l, z_l), (x_r, y_r, z_r) [m] (eq. 4.8)."""
         left = np.array([self.fin_x, -self.fin_y, self.fin_z])
         right = np.array([self.fin_x, self.fin_y, self.fin_z])
         return left, right
+
+
+def with_values(params: NRLParameters, values: dict[str, float]) -> NRLParameters:
+    """``params`` with the fields named by dotted paths replaced, e.g. {"coefficients.lift_slope_factor": 0.5}."""
+    for path, value in values.items():
+        params = _replace_path(params, path.split("."), value)
+    return params
+
+
+def _replace_path(obj, names: list[str], value):
+    if len(names) == 1:
+        return dataclasses.replace(obj, **{names[0]: value})
+    return dataclasses.replace(obj, **{names[0]: _replace_path(getattr(obj, names[0]), names[1:], value)})
+
+
+PARAMETER_SETS = ("estimated", "identified")
+
+# The identified set: the bounded, regularised fit of our eq. 6.2-6.3 plant to the paper's eq. 6.3
+# (components/nrl/identification.py; `python tools/nrl_identify.py` prints these, rounded to 4 digits), and
+# the actuation lag from the paper's margins (paper_plant.PAPER_LOOP; `python tools/nrl_stability.py
+# --paper-loop`). Five of the eight fitted parameters end at a bound: the paper's gain is not reachable within
+# the physical bounds (see identification.py and README "System identification against eq. 6.3").
+IDENTIFIED_VALUES: dict[str, float] = {
+    "fins.thrust_scale": 4.0,
+    "coefficients.lift_slope_factor": 0.5,
+    "coefficients.tail_lift_slope_factor": 1.149,
+    "coefficients.centre_of_pressure_from_nose": 0.3,
+    "coefficients.downwash_gradient": 0.0,
+    "added_mass.heave": 0.7823,
+    "added_mass.pitch": 0.55,
+    "budget.lead_z": 0.006502,
+    "fins.actuation_lag": PAPER_LOOP["lag"],
+}
+
+
+def parameter_set(name: str = "identified") -> NRLParameters:
+    """The named parameter set: "estimated" (REFERENCE B4/B5 and the mass budget's estimates) or "identified"
+    (the estimated set with :data:`IDENTIFIED_VALUES`)."""
+    if name == "estimated":
+        return NRLParameters()
+    if name == "identified":
+        return with_values(NRLParameters(), IDENTIFIED_VALUES)
+    raise ValueError(f"unknown parameter_set {name!r}; choose one of {PARAMETER_SETS}")

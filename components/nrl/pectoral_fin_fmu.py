@@ -7,8 +7,10 @@ Per fin, at stroke phase s = (t - t_stroke)·f (paper section 6.3; REFERENCE B2/
 - ``time_history``:  F = table(δ, s), the bundled CSV ``data/fin_force_history.csv`` (synthetic — mean +
   first and second harmonics with the fits' means and amplitudes; no CFD is available)
 
-Body load of both fins at the CB (paper eq. 4.8): τ = Σ_fins [f; r × f], r the fin roots (``fin_x``,
-±``fin_y``, ``fin_z``).
+``parameter_set`` gives the fits (the identified set's thrust scale k_T) and the actuation lag τ: for the first
+τ of a stroke the fins still do the previous stroke's δ (identified set: τ = 0.166 s from the paper's margins;
+estimated: 0). Body load of both fins at the hull's centre O (paper eq. 4.8): τ = Σ_fins [f; r × f], r the
+fin roots (``fin_x``, ±``fin_y``, ``fin_z``).
 
 **Latching** (paper section 6.4: one kinematics set per stroke): the stroke that starts at t_b uses the
 commands ``delta_left``/``delta_right`` present at t_b (limited to [0, 1]), and holds them for the whole
@@ -26,9 +28,9 @@ import numpy as np
 from biouuv.components.nrl.fins import FIN_MODES, FinForceTable, PectoralFinPair, fin_body_load, fin_pair_forces
 from biouuv.components.nrl.fins import mean_lift as fit_mean_lift
 from biouuv.components.nrl.fins import mean_thrust as fit_mean_thrust
-from biouuv.components.nrl.fmu_variables import DEFAULTS, tau_variables
+from biouuv.components.nrl.fmu_variables import DEFAULTS, PARAMETER_SET, parameters_of, tau_variables
 from biouuv.components.nrl.trim import hover_bias
-from biouuv.slave import BiouuvSlave, Var
+from biouuv.slave import BiouuvSlave, ComponentError, Var
 
 HISTORY_CSV = "data/fin_force_history.csv"
 _HOVER = hover_bias(DEFAULTS)
@@ -39,6 +41,7 @@ class PectoralFin(BiouuvSlave):
     """NRL pectoral fin pair: body load τ (eq. 4.8) from the rib deflections δ, latched per stroke."""
 
     VARIABLES = (
+        PARAMETER_SET,
         Var(
             "mode",
             "parameter",
@@ -52,7 +55,7 @@ class PectoralFin(BiouuvSlave):
             "parameter",
             DEFAULTS.fin_x,
             "m",
-            "fin roots, x (ahead of the CB; estimate, REFERENCE B5)",
+            "fin roots, x (ahead of the hull's centre; estimate, REFERENCE B5)",
             min=-0.2,
             max=0.2,
         ),
@@ -63,10 +66,12 @@ class PectoralFin(BiouuvSlave):
         *tau_variables("output", " from both fins (eq. 4.8)", depends=_INPUTS),
         Var("delta_left_latched", "output", 0.0, "1", "δ of the current stroke, left", depends=_INPUTS),
         Var("delta_right_latched", "output", 0.0, "1", "δ of the current stroke, right", depends=_INPUTS),
+        Var("delta_left_applied", "output", 0.0, "1", "δ the left fin does now (lagged)", depends=_INPUTS),
+        Var("delta_right_applied", "output", 0.0, "1", "δ the right fin does now (lagged)", depends=_INPUTS),
         Var("thrust", "output", 0.0, "N", "thrust of the pair now (+x)", depends=_INPUTS),
         Var("lift", "output", 0.0, "N", "lift of the pair now (up = -z)", depends=_INPUTS),
-        Var("thrust_mean", "output", 0.0, "N", "per-stroke mean thrust of the pair, F̄_T(δ)", depends=_INPUTS),
-        Var("lift_mean", "output", 0.0, "N", "per-stroke mean lift of the pair, F̄_L(δ)", depends=_INPUTS),
+        Var("thrust_mean", "output", 0.0, "N", "mean thrust of the pair at the applied δ, F̄_T(δ)", depends=_INPUTS),
+        Var("lift_mean", "output", 0.0, "N", "mean lift of the pair at the applied δ, F̄_L(δ)", depends=_INPUTS),
         Var("phase", "output", 0.0, "1", "stroke phase s in [0, 1)"),
     )
     RESOURCES = (HISTORY_CSV,)
@@ -75,8 +80,12 @@ class PectoralFin(BiouuvSlave):
 
     def setup(self) -> None:
         g = self.get
-        fits = dataclasses.replace(DEFAULTS.fins, frequency=float(g("frequency")))
-        self.params = dataclasses.replace(DEFAULTS, fin_x=g("fin_x"), fin_y=g("fin_y"), fin_z=g("fin_z"), fins=fits)
+        base = parameters_of(self)
+        try:
+            fits = dataclasses.replace(base.fins, frequency=float(g("frequency")))
+        except ValueError as exc:  # the actuation lag must be shorter than a stroke
+            raise ComponentError(str(exc)) from None
+        self.params = dataclasses.replace(base, fin_x=g("fin_x"), fin_y=g("fin_y"), fin_z=g("fin_z"), fins=fits)
         self.mode = g("mode")
         # bundled beside the wrapper in this instance's own resources folder (RESOURCES)
         self.table = FinForceTable(self.resource_path(HISTORY_CSV)) if self.mode == "time_history" else None
@@ -106,15 +115,16 @@ class PectoralFin(BiouuvSlave):
     def compute_outputs(self, t: float) -> None:
         pair = self._latched()
         s = pair.state
-        f_left, f_right = fin_pair_forces(
-            s.delta_left, s.delta_right, pair.phase(t), self.params, self.mode, self.table
-        )
+        dl, dr = pair.applied(t)
+        f_left, f_right = fin_pair_forces(dl, dr, pair.phase(t), self.params, self.mode, self.table)
         self.set("tau", fin_body_load(f_left, f_right, self.params))
         self.set("delta_left_latched", s.delta_left)
         self.set("delta_right_latched", s.delta_right)
+        self.set("delta_left_applied", dl)
+        self.set("delta_right_applied", dr)
         self.set("thrust", float(f_left[0] + f_right[0]))
         self.set("lift", float(-(f_left[2] + f_right[2])))
         fits = self.params.fins
-        self.set("thrust_mean", 0.5 * float(fit_mean_thrust(s.delta_left, fits) + fit_mean_thrust(s.delta_right, fits)))
-        self.set("lift_mean", 0.5 * float(fit_mean_lift(s.delta_left, fits) + fit_mean_lift(s.delta_right, fits)))
+        self.set("thrust_mean", 0.5 * float(fit_mean_thrust(dl, fits) + fit_mean_thrust(dr, fits)))
+        self.set("lift_mean", 0.5 * float(fit_mean_lift(dl, fits) + fit_mean_lift(dr, fits)))
         self.set("phase", float(np.mod(pair.phase(t), 1.0)))

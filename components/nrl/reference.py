@@ -6,10 +6,13 @@ force is a smooth function of time. Plants:
   "6dof"    nonlinear 6-DOF model, state [η; ν] (12)
   "linear"  the dive-plane linearisation ẋ = A(x - x0) + B_F (F - F0) + E with the fin pair forces F
 The state is augmented with ∫z dt and ∫q dt so the controller gets exact sample averages
-(``depth_control.SampleSchedule``).
+(``depth_control.SampleSchedule``; or the values at the sample with ``sampling`` "instant"). The fins' actuation
+lag (``FinFits.actuation_lag``) splits each stroke where the applied δ changes.
 """
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -18,7 +21,7 @@ from biouuv.step_response import step_metrics
 
 from .depth_control import DepthController, DepthControllerConfig, SampleSchedule
 from .fins import PectoralFinPair, fin_forces
-from .parameters import NRLParameters
+from .parameters import NRLParameters, parameter_set
 from .trim import find_trim, linearise_dive_plane
 from .vehicle import VehicleModel
 
@@ -52,9 +55,9 @@ class _Plant:
             return self.model.state_derivative(x, fins.load(t))
         if self.kind == "dive":
             return self.model.dive_plane_derivative(x, fins.load(t)[[0, 2, 4]])
-        s = fins.state
-        tl, ll, _ = fin_forces(s.delta_left, fins.phase(t), self.params.fins, fins.mode, fins.table)
-        tr, lr, _ = fin_forces(s.delta_right, fins.phase(t), self.params.fins, fins.mode, fins.table)
+        dl, dr = fins.applied(t)
+        tl, ll, _ = fin_forces(dl, fins.phase(t), self.params.fins, fins.mode, fins.table)
+        tr, lr, _ = fin_forces(dr, fins.phase(t), self.params.fins, fins.mode, fins.table)
         F = np.array([tl + tr, ll + lr])
         L = self.lin
         return L["A"] @ (x - L["x0"]) + L["B_forces"] @ (F - self.F0) + L["E"]
@@ -80,7 +83,7 @@ def simulate(
     depth_ref: a number or a function of t (only with a controller). Returns a dict with t, x (states
     as rows), delta (latched δ per stroke start), the controller samples and the plant kind.
     """
-    params = params or NRLParameters()
+    params = params or parameter_set()
     pl = _Plant(plant, params, lin)
     n = pl.n()
     x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).copy()
@@ -100,12 +103,16 @@ def simulate(
         return np.concatenate([d, [yy[iz], yy[iq]]])
 
     max_step = np.inf if fin_mode == "mean" else T / 10
+    lag = params.fins.actuation_lag
     for k in range(n_strokes):
         t0 = k * T
         if schedule is not None and schedule.due_at_stroke(k):
-            z_avg = (y[n] - window_start[n]) / schedule.ts
-            q_avg = (y[n + 1] - window_start[n + 1]) / schedule.ts
-            d = controller.step(z_avg, q_avg, float(ref(t0)))
+            if controller.config.sampling == "mean":
+                z_s = (y[n] - window_start[n]) / schedule.ts
+                q_s = (y[n + 1] - window_start[n + 1]) / schedule.ts
+            else:
+                z_s, q_s = y[iz], y[iq]
+            d = controller.step(z_s, q_s, float(ref(t0)))
             fins.command(d)
             ctrl_t.append(t0)
             ctrl_delta.append(d)
@@ -113,12 +120,18 @@ def simulate(
         fins.advance(t0 + 1e-12)
         deltas.append(fins.state.delta_left)
         t_eval = t0 + T * np.arange(1, samples_per_stroke + 1) / samples_per_stroke
-        sol = solve_ivp(rhs, (t0, t0 + T), y, rtol=rtol, atol=atol, t_eval=t_eval, max_step=max_step)
-        if not sol.success:
-            raise RuntimeError(f"integration failed at t = {t0}: {sol.message}")
-        y = sol.y[:, -1].copy()
-        ts_out.extend(sol.t)
-        xs_out.extend(sol.y[:n].T)
+        # the fins' force changes where the actuation lag ends: integrate the stroke in pieces
+        edges = [t0, t0 + lag, t0 + T] if lag > 0.0 else [t0, t0 + T]
+        for a, b in itertools.pairwise(edges):
+            wanted = t_eval[(t_eval > a + 1e-12) & (t_eval <= b + 1e-12)]
+            points = np.unique(np.append(wanted, b))
+            sol = solve_ivp(rhs, (a, b), y, rtol=rtol, atol=atol, t_eval=points, max_step=max_step)
+            if not sol.success:
+                raise RuntimeError(f"integration failed at t = {a}: {sol.message}")
+            y = sol.y[:, -1].copy()
+            keep = np.isin(sol.t, wanted)
+            ts_out.extend(sol.t[keep])
+            xs_out.extend(sol.y[:n, keep].T)
     return {
         "t": np.array(ts_out),
         "x": np.array(xs_out),
@@ -138,7 +151,7 @@ def open_loop_speed(
     fin_mode: str = "mean",
 ) -> dict:
     """Steady forward speed from rest at a fixed δ: mean u over the last 10 s [m/s], plus the run."""
-    params = params or NRLParameters()
+    params = params or parameter_set()
     run = simulate(params, plant=plant, t_final=t_final, delta=delta, fin_mode=fin_mode)
     iu = 6 if plant == "6dof" else 3
     last = run["t"] >= t_final - 10.0
@@ -161,7 +174,7 @@ def depth_step(
     Returns the run plus overshoot [%] and 5 cm settling time [s] (:func:`biouuv.step_response.step_metrics`:
     the last sample with |z - z_ref| > 5 cm).
     """
-    params = params or NRLParameters()
+    params = params or parameter_set()
     trim = find_trim(params)
     config = config or DepthControllerConfig.for_vehicle(params)
     ctrl = DepthController(config)

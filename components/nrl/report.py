@@ -37,7 +37,6 @@ import numpy as np
 from .depth_control import DEFAULT_GAINS, KQ_DEFAULT, TS_DEFAULT, DepthControllerConfig
 from .linearise import (
     PAPER_MARGINS,
-    _reduced,
     closed_loop_step,
     depth_rate_per_delta,
     depth_transfer_function,
@@ -49,6 +48,7 @@ from .linearise import (
     nominal_point,
     paper_transfer_function,
     pid_transfer_function,
+    reduced_dive_plane,
     step_summary,
     zpk,
 )
@@ -112,7 +112,7 @@ def stability_analysis(
         "gains": tuple(gains),
         "kq": kq,
         "ts": ts,
-        "continuous_poles": np.linalg.eigvals(_reduced(lin)[0]),
+        "continuous_poles": np.linalg.eigvals(reduced_dive_plane(lin)[0]),
     }
     if out_dir is not None:
         out["plots"] = save_plots(out, out_dir)

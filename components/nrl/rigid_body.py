@@ -1,7 +1,10 @@
 """Rigid-body mass and Coriolis matrices of the NRL vehicle (Fossen 1994; paper eq. 3.1-3.3).
 
-The body frame sits at the centre of buoyancy, the CG at r_G = (x_G, 0, z_G) (x–z symmetry, so
-y_G = 0 and I_xy = I_yz = 0, paper eq. 3.3). ν = [u, v, w, p, q, r] (m/s, rad/s).
+The body frame's origin O is the hull's geometric centre. The rigid body is the *moving* body of the mass
+budget: the solids and the water entrained in the flooded hull (mass m, centre of mass r_M = (x_M, 0, z_M),
+inertia I_O about O; :mod:`mass_budget`). Fossen's r_G in M_RB is this r_M, which is not the centre of
+gravity of the weight (the entrained water weighs nothing in water): that one is in g(η). x–z symmetry,
+so y_M = 0 and I_xy = I_yz = 0 (paper eq. 3.3). ν = [u, v, w, p, q, r] (m/s, rad/s).
 """
 
 from __future__ import annotations
@@ -34,9 +37,10 @@ def coriolis_from_mass(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
 
 
 def rigid_body_mass_matrix(params: NRLParameters) -> np.ndarray:
-    """M_RB = [[m 1, -m S(r_G)], [m S(r_G), I_0]] about the CB [kg, kg·m, kg·m²] (paper eq. 3.1)."""
+    """M_RB = [[m 1, -m S(r_M)], [m S(r_M), I_O]] about O [kg, kg·m, kg·m²] (paper eq. 3.1; r_M the moving
+    body's centre of mass, Fossen's r_G)."""
     m = params.mass
-    S = skew(params.r_G)
+    S = skew(params.r_M)
     M = np.zeros((6, 6))
     M[:3, :3] = m * np.eye(3)
     M[:3, 3:] = -m * S

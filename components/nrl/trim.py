@@ -11,6 +11,8 @@ adds the python-control analysis on top and re-exports everything here.
   lift ahead of the CB (the default, REFERENCE B5's x = +0.03 m) the vehicle trims nose-up and flies at
   w = u tanθ (δ = 0.342, θ = 2.87° with z_G = 10 mm); with the fins at the CB (fin_x = 0) it is the
   nominal point (δ = δ0, θ = 0).
+- :func:`reduced_dive_plane`, :func:`pitch_rate_loop` (paper eq. 6.2), :func:`zoh`: the state-space pieces the
+  transfer functions, the identification and the LinearDivePlane FMU share.
 - :func:`linearise_dive_plane`: central-difference Jacobians of the nonlinear dive-plane model
   (vehicle.dive_plane_derivative with the mean fin forces) → A, B (paper eq. 5.2-5.4), state
   [x, z, θ, u, w, q], inputs δ (through both fits), the pair forces (F_T, F_L) or the body load (X, Z, M).
@@ -21,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from scipy.linalg import expm
 from scipy.optimize import brentq, fsolve
 
 from .fins import fin_body_load, fin_pair_load, lift_slope, mean_lift, mean_thrust, thrust_slope
@@ -132,3 +135,52 @@ def linearise_dive_plane(params: NRLParameters, point: dict | None = None) -> di
         "lift_slope": lift_slope(params.fins),
         "thrust_slope": thrust_slope(d0, params.fins),
     }
+
+
+REDUCED_STATES = (1, 2, 3, 4, 5)  # [z, θ, u, w, q]: x is dropped, nothing depends on it
+
+
+def reduced_dive_plane(lin: dict) -> tuple[np.ndarray, np.ndarray]:
+    """A (5×5) and B_forces (5×2, pair thrust and lift) of the states [z, θ, u, w, q] (x dropped)."""
+    keep = list(REDUCED_STATES)
+    return lin["A"][np.ix_(keep, keep)], lin["B_forces"][keep, :]
+
+
+def pitch_rate_loop(lin: dict, kq: float, sign: float = -1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Paper eq. 6.2: the pitch-rate loop closed through the lift slope, continuous, output depth.
+
+    Lift only (as the paper: the thrust fit is quadratic and left out): A' = A - K_q k B_L C_q
+    (k = dF̄_L/dδ = 0.2742 N, δ = δ_c - K_q q: the sign that damps with the lift ahead of the CB),
+    B' = sign · k B_L (sign -1: depth per unit δ *reduction*, positive like eq. 6.3), C = depth.
+    """
+    A, Bf = reduced_dive_plane(lin)
+    BL = Bf[:, [1]]
+    k = lin["lift_slope"]
+    Cq = np.zeros((1, 5))
+    Cq[0, 4] = 1.0
+    Cz = np.zeros((1, 5))
+    Cz[0, 0] = 1.0
+    return A - kq * k * BL @ Cq, sign * k * BL, Cz
+
+
+def zoh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold discretisation: Φ = e^{Ah}, Γ = ∫₀^h e^{As} ds B, from expm([[A, B], [0, 0]] h)."""
+    n, m = A.shape[0], B.shape[1]
+    aug = np.zeros((n + m, n + m))
+    aug[:n, :n] = A
+    aug[:n, n:] = B
+    e = expm(aug * h)
+    return e[:n, :n], e[:n, n:]
+
+
+def zoh_delayed(A: np.ndarray, B: np.ndarray, h: float, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Zero-order hold with an input delay τ ∈ [0, h): x_{k+1} = Φ x_k + Γ0 u_k + Γ1 u_{k-1}, the input
+    u_{k-1} acting for the first τ of the step (the modified z-transform): Φ = e^{Ah},
+    Γ0 = ∫₀^{h-τ} e^{As} ds B, Γ1 = e^{A(h-τ)} ∫₀^τ e^{As} ds B."""
+    if not 0.0 <= tau < h:
+        raise ValueError(f"delay {tau} s must lie in [0, {h}) s")
+    Phi_a, Gamma0 = zoh(A, B, h - tau)
+    if tau == 0.0:
+        return Phi_a, Gamma0, np.zeros_like(Gamma0)
+    Phi_t, Gamma_t = zoh(A, B, tau)
+    return Phi_a @ Phi_t, Gamma0, Phi_a @ Gamma_t

@@ -2,7 +2,7 @@
 
 M = M_RB + M_A, C = C_RB + C_A (Fossen), D(ν)ν from hull.hull_load, g(η) from hydrostatics, η̇ = J(η)ν.
 State x = [η; ν] = [x, y, z, φ, θ, ψ, u, v, w, p, q, r] (MSS's ẋ = f(x, u) form); τ is the external
-load (the fins') in body axes at the CB.
+load (the fins') in body axes at the origin O (the hull's centre).
 
 The dive-plane reduction (paper eq. 5.1: surge, heave, pitch with v = p = r = φ = ψ = 0) has state
 x3 = [x, z, θ, u, w, q] and load τ3 = [X, Z, M]; it is written out from the 3×3 blocks (see
@@ -15,9 +15,9 @@ import numpy as np
 
 from .added_mass import added_mass_matrix
 from .hull import hull_load
-from .hydrostatics import dive_plane_restoring, restoring_forces
+from .hydrostatics import dive_plane_restoring, restoring
 from .kinematics import dive_plane_kinematics, kinematics_matrix
-from .parameters import NRLParameters
+from .parameters import NRLParameters, parameter_set
 from .rigid_body import coriolis_from_mass, rigid_body_mass_matrix
 
 DIVE = [0, 2, 4]  # surge, heave, pitch indices in ν (and in τ)
@@ -30,7 +30,7 @@ class VehicleModel:
     """
 
     def __init__(self, params: NRLParameters | None = None, *, damping: bool = True, restoring: bool = True):
-        self.params = params if params is not None else NRLParameters()
+        self.params = params if params is not None else parameter_set()
         self.include_damping = damping
         self.include_restoring = restoring
         self.M_RB = rigid_body_mass_matrix(self.params)
@@ -39,6 +39,8 @@ class VehicleModel:
         self.M_inv = np.linalg.inv(self.M)
         self.M3 = self.M[np.ix_(DIVE, DIVE)]
         self.M3_inv = np.linalg.inv(self.M3)
+        p = self.params
+        self.hydrostatics = (p.weight, p.buoyancy, p.r_G.copy(), p.r_B.copy())  # W, B, r_G, r_B (mass budget)
 
     def coriolis(self, nu: np.ndarray) -> np.ndarray:
         """C(ν) = C_RB(ν) + C_A(ν) (6×6); both from Fossen's skew form, so C(ν) = coriolis_from_mass(M, ν)."""
@@ -50,7 +52,7 @@ class VehicleModel:
 
     def restoring(self, eta: np.ndarray) -> np.ndarray:
         """g(η) [N, N·m] (zero when restoring is off)."""
-        return restoring_forces(eta, self.params) if self.include_restoring else np.zeros(6)
+        return restoring(eta, *self.hydrostatics) if self.include_restoring else np.zeros(6)
 
     def acceleration(self, eta: np.ndarray, nu: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """ν̇ = M⁻¹ (τ - C(ν)ν - D(ν)ν - g(η))."""
@@ -73,7 +75,7 @@ class VehicleModel:
 
         With ν₁ = (u, 0, w), ν₂ = (0, q, 0) and a₁ = M₁₁ν₁ + M₁₂ν₂, Fossen's C(ν)ν reduces to
         [q a₁z, -q a₁x, w a₁x - u a₁z] with a₁x = M_uu u + M_uw w + M_uq q, a₁z = M_wu u + M_ww w + M_wq q
-        (rigid body: m(wq - x_G q²), -m(uq + z_G q²), m z_G wq - m x_G uq + the Munk moment
+        (rigid body: m(wq - x_M q²), -m(uq + z_M q²), m z_M wq - m x_M uq + the Munk moment
         (A33 - A11)uw...); then M3 [u̇, ẇ, q̇] = τ3 - C3 + τ_hull,3 - g3(θ).
         """
         x3 = np.asarray(x3, dtype=float)
@@ -83,7 +85,7 @@ class VehicleModel:
         a1z = M3[1, 0] * u + M3[1, 1] * w + M3[1, 2] * q
         cor = np.array([q * a1z, -q * a1x, w * a1x - u * a1z])
         hull = self.hull_load(np.array([u, 0.0, w, 0.0, q, 0.0]))[DIVE] if self.include_damping else np.zeros(3)
-        g3 = dive_plane_restoring(theta, self.params) if self.include_restoring else np.zeros(3)
+        g3 = dive_plane_restoring(theta, *self.hydrostatics) if self.include_restoring else np.zeros(3)
         tau = np.zeros(3) if tau3 is None else np.asarray(tau3, float)
         nudot = self.M3_inv @ (tau - cor + hull - g3)
         return np.concatenate([dive_plane_kinematics(theta, u, w, q), nudot])
