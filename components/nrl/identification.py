@@ -12,11 +12,13 @@ identified. The comparison is therefore the frequency response over 0.01-3 rad/s
 
 **What may move** (:data:`FREE_PARAMETERS`, each within a physical bound with its source): the thrust scale k_T
 (it sets the trim speed u0, which the paper does not state), the hull's and the tails' lift slopes, the hull's
-centre of pressure, the downwash at the tail, the heave and pitch added-mass factors (within what strip theory
-and its three-dimensional correction allow), and the trim lead's height (the ballast position within the
-budget; its x stays on the level-hover rule, so the trim keeps the paper's θ0 = 0). The fin lift slope
-(0.2742 N, eq. 6.2) is printed and stays fixed. Not identifiable here, and fixed: the cross-flow drag (quadratic
-in w and q, no slope at level trim), the profile drag c (u0 depends on k_T / c only), the lead's x.
+centre of pressure, the downwash at the tail, and the heave and pitch added-mass factors (within what strip
+theory and its three-dimensional correction allow). The fin lift slope (0.2742 N, eq. 6.2) is printed and stays
+fixed. Not identifiable here, and fixed: the cross-flow drag (quadratic in w and q, no slope at level trim), the
+profile drag c (u0 depends on k_T / c only). The ballast position within the budget is pinned by the paper
+itself: its x by the level trim (θ0 = 0, section 5), its height by the stable open loop (section 6.2, Fig. 6):
+the trim lead on the bottom skin; raised by 7 mm, where a fit with it free goes, the open-loop glide at δ = 1
+loses its equilibrium (:func:`glide_stability`).
 
 **How.** Bounded, regularised least squares (scipy ``least_squares``, trust-region reflective):
 minimise Σ|r(ω_i)|²/N + λ² Σ((p − p_est)/s)², s the half-width of each bound, from several starts.
@@ -44,7 +46,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .depth_control import KQ_DEFAULT, TS_DEFAULT
-from .mass_budget import SHELL_THICKNESS, BudgetSpec, trim_lead
+from .mass_budget import trim_lead
 from .paper_plant import (
     PAPER_IDENTIFIABLE_POLES,
     PAPER_TF_GAIN,
@@ -52,11 +54,12 @@ from .paper_plant import (
     paper_frequency_response,
     paper_polynomials,
 )
-from .parameters import HULL_HEIGHT, NRLParameters, with_values
-from .trim import linearise_dive_plane, pitch_rate_loop, zoh
+from .parameters import IDENTIFIED_VALUES, NRLParameters, with_values
+from .trim import fin_tau3, linearise_dive_plane, numerical_jacobian, pitch_rate_loop, zoh
 
 FREQUENCIES = np.geomspace(0.01, 3.0, 40)  # rad/s, below the Nyquist frequency π/Ts
 REGULARISATION = 0.1  # λ
+IDENTIFIED = IDENTIFIED_VALUES  # the stored result (parameters.py), which the fit reproduces
 
 
 @dataclass(frozen=True)
@@ -78,9 +81,6 @@ class FreeParameter:
             return float(trim_lead(params).position["xz".index(self.path[-1]) * 2])
         return float(value)
 
-
-# the trim lead sheet's centre at the inside of a skin
-_INNER_HALF_HEIGHT = 0.5 * HULL_HEIGHT - SHELL_THICKNESS - 0.5 * BudgetSpec().lead_thickness
 
 FREE_PARAMETERS: tuple[FreeParameter, ...] = (
     FreeParameter(
@@ -135,19 +135,17 @@ FREE_PARAMETERS: tuple[FreeParameter, ...] = (
         1.0,
         "strip theory (1) to Lamb's exact elliptic disk (0.63) lowered 0.9× for the corners",
     ),
-    FreeParameter(
-        "budget.lead_z",
-        "z_lead",
-        -_INNER_HALF_HEIGHT,
-        _INNER_HALF_HEIGHT,
-        "the trim lead anywhere between the inside of the top skin and the bottom skin (the hull is 33 mm high)",
-    ),
 )
 
 NOT_IDENTIFIED = (
     ("coefficients.crossflow_cd", "quadratic in w and q: zero slope at level trim, no trace in eq. 6.3"),
     ("coefficients.drag_c", "u0 depends on k_T / c only: k_T stands for both"),
     ("budget.lead_x", "kept on the level-hover rule, so the trim has the paper's θ0 = 0 (section 5)"),
+    (
+        "budget.lead_z",
+        "on the bottom skin: raised by 7 mm (where the free fit goes) the open-loop glide at δ = 1 has no "
+        "equilibrium and the vehicle loops, against section 6.2 (stable open loop, Fig. 6): glide_stability",
+    ),
     ("fins.lift_mean", "printed (eq. 6.2: 0.1914 + 0.2742 δ)"),
 )
 
@@ -265,7 +263,7 @@ def fit(
     base: NRLParameters | None = None,
     lam: float = REGULARISATION,
     free=FREE_PARAMETERS,
-    thrust_starts=(0.3, 1.0, 3.0),
+    thrust_starts=(0.3, 1.0, 3.0, 4.0),
 ) -> dict:
     """The bounded, regularised fit from several starts (k_T varied: the strongest lever); the best of them."""
     base = base or NRLParameters()
@@ -333,6 +331,49 @@ def identifiability(values: dict[str, float], base: NRLParameters | None = None,
     }
 
 
+def glide_stability(params: NRLParameters, delta: float, guess=(0.0, 0.4, 0.0)) -> dict:
+    """The open-loop steady glide at a fixed rib deflection δ (paper section 6.2, Fig. 6: rigid δ = 0 and fully
+    flexible δ = 1 ribs): u̇ = ẇ = q̇ = 0 solved for (θ, u, w), depth free to change; its dive-plane eigenvalues
+    (states θ, u, w, q). ``exists`` False when no equilibrium is found (the vehicle loops)."""
+    from scipy.optimize import fsolve
+
+    from .vehicle import VehicleModel
+
+    vm = VehicleModel(params)
+    tau = fin_tau3(delta, params)
+
+    def f(y):
+        return vm.dive_plane_derivative(np.array([0.0, 0.0, y[0], y[1], y[2], 0.0]), tau)[[3, 4, 5]]
+
+    y, _, ier, _ = fsolve(f, guess, full_output=True, xtol=1e-12)
+    x0 = np.array([0.0, 0.0, y[0], y[1], y[2], 0.0])
+    eig = np.linalg.eigvals(numerical_jacobian(lambda x: vm.dive_plane_derivative(x, tau), x0)[2:, 2:])
+    return {
+        "exists": ier == 1 and float(np.max(np.abs(f(y)))) < 1e-9,
+        "theta": float(y[0]),
+        "u": float(y[1]),
+        "w": float(y[2]),
+        "eigenvalues": eig,
+        "slowest": float(np.max(eig.real)),
+    }
+
+
+def lead_height_evidence(params: NRLParameters, heights=(0.0134, 0.010, 0.008, 0.0065)) -> list[dict]:
+    """The open-loop glides at δ = 0 and δ = 1 with the trim lead at several heights (m below O)."""
+    rows = []
+    for z in heights:
+        q = with_values(params, {"budget.lead_z": float(z)})
+        rows.append(
+            {
+                "lead_z": float(z),
+                "z_G": q.z_G,
+                "rigid": glide_stability(q, 0.0, (-0.3, 0.35, 0.0)),
+                "flexible": glide_stability(q, 1.0, (0.4, 0.53, 0.0)),
+            }
+        )
+    return rows
+
+
 def heave_inertia_evidence(params: NRLParameters, ts: float = TS_DEFAULT) -> dict:
     """The heave inertia a first Markov parameter implies, m ≈ k Ts² / (2 y₁) for the lift slope k: eq. 6.3's
     against ours (whose moving mass + external heave added mass, m + A33, it should recover)."""
@@ -348,3 +389,240 @@ def heave_inertia_evidence(params: NRLParameters, ts: float = TS_DEFAULT) -> dic
         "ours_m_plus_A33_kg": params.mass + float(added_mass_matrix(params)[2, 2]),
         "lowest_m_plus_A33_kg": params.mass + float(added_mass_matrix(lowest)[2, 2]),
     }
+
+
+def parameter_table(identified: NRLParameters, estimated: NRLParameters | None = None) -> list[dict]:
+    """Per free parameter: symbol, path, estimate, identified value, bounds, at a bound, the bound's source."""
+    estimated = estimated or NRLParameters()
+    rows = []
+    for p in FREE_PARAMETERS:
+        value = p.estimate(identified)
+        half = 0.5 * (p.upper - p.lower)
+        rows.append(
+            {
+                "symbol": p.symbol,
+                "path": p.path,
+                "estimate": p.estimate(estimated),
+                "identified": value,
+                "lower": p.lower,
+                "upper": p.upper,
+                "at_bound": min(value - p.lower, p.upper - value) <= 0.005 * 2 * half,
+                "bound_source": p.bound_source,
+            }
+        )
+    return rows
+
+
+def residual_summary(params: NRLParameters) -> dict:
+    """The residuals of one parameter set against eq. 6.3: frequency response (RMS and max, dB and degrees),
+    steady depth rate, first Markov parameter, the heave-pitch poles' largest distance, the trim speed u0."""
+    plant = model_plant(params)
+    ours, paper = plant_summary(plant), paper_summary()
+    fr = frequency_response_error(plant)
+    dist, pairs = pole_distance(ours["heave_pitch_poles"], paper["heave_pitch_poles"])
+    return {
+        "rms_db": fr["rms_db"],
+        "rms_deg": fr["rms_deg"],
+        "max_db": fr["max_db"],
+        "max_deg": fr["max_deg"],
+        "depth_rate": ours["depth_rate"],
+        "depth_rate_paper": paper["depth_rate"],
+        "first_markov": ours["first_markov"],
+        "first_markov_paper": paper["first_markov"],
+        "heave_pitch_poles": ours["heave_pitch_poles"],
+        "surge_pole": ours["surge_pole"],
+        "pole_distance": dist,
+        "pole_pairs": pairs,
+        "u0": float(plant.lin["x0"][3]),
+        "cost": 0.5 * float(np.sum(residuals(_vector(params), NRLParameters()) ** 2)),
+    }
+
+
+def _fmt_poles(poles) -> str:
+    return ", ".join(f"{v.real:.3f}{v.imag:+.3f}j" if abs(v.imag) > 1e-9 else f"{v.real:.3f}" for v in poles)
+
+
+def format_identification(result: dict) -> str:
+    """Text of :func:`identification_run`'s result."""
+    lines = ["Free parameters (estimate → identified, bounds; * = at a bound)"]
+    for r in result["table"]:
+        lines.append(
+            f"  {r['symbol']:<8s} {r['path']:<44s} {r['estimate']:9.4g} → {r['identified']:9.4g}"
+            f"{'*' if r['at_bound'] else ' '}  [{r['lower']:.4g}, {r['upper']:.4g}]"
+        )
+    for path, why in NOT_IDENTIFIED:
+        lines.append(f"  fixed    {path:<44s} {why}")
+    lines.append("Residuals against eq. 6.3 (frequency response over 0.01-3 rad/s; gain; poles)")
+    for name in ("estimated", "identified", "fit"):
+        if name not in result["residuals"]:
+            continue
+        s = result["residuals"][name]
+        lines.append(
+            f"  {name:<10s} FR RMS {s['rms_db']:6.2f} dB {s['rms_deg']:6.2f}°, max {s['max_db']:6.2f} dB "
+            f"{s['max_deg']:6.2f}°; depth rate/δ {s['depth_rate']:.4f} m/s (eq. 6.3 {s['depth_rate_paper']:.4f}); "
+            f"first Markov {s['first_markov']:.4f} m (eq. 6.3 {s['first_markov_paper']:.4f}); heave-pitch poles "
+            f"{_fmt_poles(s['heave_pitch_poles'])} (eq. 6.3 0.768, 0.368, 0.121; largest distance "
+            f"{s['pole_distance']:.3f}); surge pole {s['surge_pole'].real:.3f} (eq. 6.3's cancelled 0.761); "
+            f"u0 {s['u0']:.3f} m/s; cost {s['cost']:.4f}"
+        )
+    if "fit" in result:
+        f = result["fit"]
+        lines.append(
+            f"Fit (λ = {f['lam']}): cost {f['cost']:.5f}; starts (k_T, cost, evaluations): "
+            + "; ".join(f"{k:g}: {c:.5f}, {n}" for k, c, n in f["starts"])
+        )
+        worst = max(abs(f["values"][p.path] - IDENTIFIED[p.path]) / (p.upper - p.lower) for p in FREE_PARAMETERS)
+        lines.append(f"  largest difference to the stored IDENTIFIED_VALUES: {worst:.2e} of a bound's width")
+    if "identifiability" in result:
+        i = result["identifiability"]
+        lines.append("Identifiability at the identified set (parameters scaled by their half-bounds)")
+        lines.append("  singular values of the FR Jacobian: " + ", ".join(f"{v:.3g}" for v in i["singular_values"]))
+        lines.append(
+            "  weakest direction: "
+            + ", ".join(f"{k.split('.')[-1]} {v:+.2f}" for k, v in i["weakest_direction"].items() if abs(v) > 0.1)
+        )
+        lines.append("  at a bound: " + ", ".join(k.split(".")[-1] for k, v in i["at_bound"].items() if v))
+        names = [k.split(".")[-1] for k in i["interior"]]
+        if len(names) == 1:
+            lines.append(f"  inside its bounds: {names[0]} only (no correlations to report)")
+        elif i["correlation"] is not None:
+            lines.append(
+                "  correlations of the interior parameters: "
+                + ", ".join(
+                    f"{names[a]}/{names[b]} {i['correlation'][a, b]:+.2f}"
+                    for a in range(len(names))
+                    for b in range(a + 1, len(names))
+                )
+            )
+        lines.append("  effect per half-bound on the depth rate / first Markov parameter (relative):")
+        for k, v in i["effect"].items():
+            lines.append(f"    {k:<44s} {v['depth_rate']:+.3f} / {v['first_markov']:+.3f}")
+    if "relaxed" in result:
+        r = result["relaxed"]
+        lines.append("Outside the physical bounds (evidence only, not a parameter set): the fit with wide bounds")
+        lines.append("  " + ", ".join(f"{k.split('.')[-1]} {v:.4g}" for k, v in r["values"].items()))
+        s = r["residuals"]
+        lines.append(
+            f"  FR RMS {s['rms_db']:.2f} dB {s['rms_deg']:.2f}°; depth rate/δ {s['depth_rate']:.4f} m/s; first Markov "
+            f"{s['first_markov']:.4f} m; heave-pitch poles {_fmt_poles(s['heave_pitch_poles'])}; u0 {s['u0']:.3f} m/s"
+        )
+    lines.append("The trim lead's height against the open loop (section 6.2: stable at fixed δ; glides at δ = 0 and 1)")
+    for row in result["lead_heights"]:
+        cells = []
+        for key in ("rigid", "flexible"):
+            g = row[key]
+            cells.append(
+                f"{key}: θ {np.degrees(g['theta']):6.2f}°, slowest mode {g['slowest']:+.3f} 1/s"
+                if g["exists"]
+                else f"{key}: no equilibrium"
+            )
+        lines.append(
+            f"  lead at z = {1e3 * row['lead_z']:5.1f} mm (z_G {1e3 * row['z_G']:5.2f} mm): " + "; ".join(cells)
+        )
+    h = result["heave_inertia"]
+    lines.append(
+        f"Heave inertia behind the first Markov parameter (k Ts²/(2 y₁), k = 0.2742 N): eq. 6.3 "
+        f"{h['paper_implied_kg']:.2f} kg; ours {h['ours_implied_kg']:.2f} kg (its m + A33 = "
+        f"{h['ours_m_plus_A33_kg']:.2f} kg); the lowest m + A33 within the bounds {h['lowest_m_plus_A33_kg']:.2f} kg"
+    )
+    return "\n".join(lines)
+
+
+WIDE_BOUNDS = {
+    "fins.thrust_scale": (0.01, 30.0),
+    "coefficients.lift_slope_factor": (0.05, 2.0),
+    "coefficients.tail_lift_slope_factor": (0.05, 3.0),
+    "coefficients.centre_of_pressure_from_nose": (0.0, 0.5),
+    "coefficients.downwash_gradient": (0.0, 1.5),
+    "added_mass.heave": (0.05, 1.5),
+    "added_mass.pitch": (0.05, 1.5),
+}
+
+
+def identification_run(refit: bool = True, relaxed: bool = False) -> dict:
+    """The identification report: the table, the residuals of both sets (and of a fresh fit), identifiability,
+    the heave-inertia evidence and, with ``relaxed``, the fit outside the physical bounds."""
+    from .parameters import parameter_set
+
+    estimated, identified = parameter_set("estimated"), parameter_set("identified")
+    result: dict = {
+        "table": parameter_table(identified, estimated),
+        "residuals": {"estimated": residual_summary(estimated), "identified": residual_summary(identified)},
+        "heave_inertia": heave_inertia_evidence(identified),
+        "lead_heights": lead_height_evidence(identified),
+    }
+    if refit:
+        result["fit"] = fit(estimated)
+        fitted = np.array([result["fit"]["values"][p.path] for p in FREE_PARAMETERS])
+        result["residuals"]["fit"] = residual_summary(_params(fitted, estimated))
+        result["identifiability"] = identifiability(IDENTIFIED, estimated)
+    if relaxed:
+        wide = tuple(
+            dataclasses.replace(p, lower=WIDE_BOUNDS[p.path][0], upper=WIDE_BOUNDS[p.path][1])
+            if p.path in WIDE_BOUNDS
+            else p
+            for p in FREE_PARAMETERS
+        )
+        r = fit(estimated, free=wide, thrust_starts=(3.0, 10.0))
+        q = _params(np.array([r["values"][p.path] for p in wide]), estimated, wide)
+        result["relaxed"] = {"values": r["values"], "residuals": residual_summary(q)}
+    return result
+
+
+def save_bode_plot(path, dpi: int = 70):
+    """Bode plot of eq. 6.3 beside our estimated and identified plants (ZOH, K_q closed), 0.01-3 rad/s."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .parameters import parameter_set
+
+    w = np.geomspace(0.01, 3.0, 300)
+    fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    curves = {"paper eq. 6.3": paper_frequency_response(w)}
+    for name in ("estimated", "identified"):
+        curves[f"ours, {name}"] = model_plant(parameter_set(name)).frequency_response(w)
+    for label, resp in curves.items():
+        am.semilogx(w, 20 * np.log10(np.abs(resp)), label=label)
+        ap.semilogx(w, np.degrees(np.unwrap(np.angle(resp))), label=label)
+    am.set_ylabel("|P| [dB, m per unit δ]")
+    ap.set_ylabel("arg P [deg]")
+    ap.set_xlabel("ω [rad/s]")
+    am.legend(fontsize=8)
+    am.grid(True, which="both", lw=0.3)
+    ap.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+    import json
+
+    ap = argparse.ArgumentParser(description="NRL identification against the paper's eq. 6.3")
+    ap.add_argument("--no-fit", action="store_true", help="only the stored sets' residuals (no fit, a few seconds)")
+    ap.add_argument("--relaxed", action="store_true", help="also the fit outside the physical bounds (evidence)")
+    ap.add_argument("--plot", default=None, help="PNG file: Bode of eq. 6.3 beside our two sets")
+    ap.add_argument("--json", default=None, help="write the residuals and the fit as JSON")
+    a = ap.parse_args(argv)
+    result = identification_run(refit=not a.no_fit, relaxed=a.relaxed)
+    print(format_identification(result))
+    if a.plot:
+        print("plot:", save_bode_plot(a.plot))
+    if a.json:
+
+        def plain(o):
+            if isinstance(o, complex):
+                return [o.real, o.imag]
+            if isinstance(o, np.ndarray):
+                return o.tolist()
+            if isinstance(o, np.generic):
+                return o.item()
+            raise TypeError(type(o))
+
+        with open(a.json, "w") as fh:
+            json.dump(result, fh, default=plain, indent=1)
+    return 0

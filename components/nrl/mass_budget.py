@@ -365,6 +365,13 @@ def mass_properties(params: NRLParameters) -> MassProperties:
     )
 
 
+def lead_height_range(params: NRLParameters) -> tuple[float, float]:
+    """The trim lead sheet's centre at the inside of the top skin and of the bottom skin (z, m)."""
+    spec = params.budget
+    inner = params.hull.height / 2 - spec.shell_thickness - spec.lead_thickness / 2
+    return -inner, inner
+
+
 def trim_lead(params: NRLParameters) -> Part:
     """The trim lead's row of the closed budget (its mass and position)."""
     return next(p for p in mass_properties(params).parts if p.name.startswith("trim lead"))

@@ -331,17 +331,16 @@ PARAMETER_SETS = ("estimated", "identified")
 # The identified set: the bounded, regularised fit of our eq. 6.2-6.3 plant to the paper's eq. 6.3
 # (components/nrl/identification.py; `python tools/nrl_identify.py` prints these, rounded to 4 digits), and
 # the actuation lag from the paper's margins (paper_plant.PAPER_LOOP; `python tools/nrl_stability.py
-# --paper-loop`). Five of the eight fitted parameters end at a bound: the paper's gain is not reachable within
+# --paper-loop`). Six of the seven fitted parameters end at a bound: the paper's gain is not reachable within
 # the physical bounds (see identification.py and README "System identification against eq. 6.3").
 IDENTIFIED_VALUES: dict[str, float] = {
     "fins.thrust_scale": 4.0,
     "coefficients.lift_slope_factor": 0.5,
-    "coefficients.tail_lift_slope_factor": 1.149,
+    "coefficients.tail_lift_slope_factor": 1.2,
     "coefficients.centre_of_pressure_from_nose": 0.3,
     "coefficients.downwash_gradient": 0.0,
-    "added_mass.heave": 0.7823,
+    "added_mass.heave": 0.7885,
     "added_mass.pitch": 0.55,
-    "budget.lead_z": 0.006502,
     "fins.actuation_lag": PAPER_LOOP["lag"],
 }
 

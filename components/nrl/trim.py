@@ -39,7 +39,8 @@ def hover_bias(params: NRLParameters) -> float:
     return (params.net_weight - c[0]) / c[1]
 
 
-def _fin_tau3(delta: float, params: NRLParameters) -> np.ndarray:
+def fin_tau3(delta: float, params: NRLParameters) -> np.ndarray:
+    """Dive-plane load (X, Z, M) of the fin pair's mean forces at δ."""
     return fin_pair_load(delta, delta, 0.0, params, "mean")[[0, 2, 4]]
 
 
@@ -55,11 +56,11 @@ def nominal_point(params: NRLParameters, model: VehicleModel | None = None) -> d
     d0 = hover_bias(params)
 
     def surge(u: float) -> float:
-        return model.dive_plane_derivative(np.array([0, 0, 0, u, 0, 0]), _fin_tau3(d0, params))[3]
+        return model.dive_plane_derivative(np.array([0, 0, 0, u, 0, 0]), fin_tau3(d0, params))[3]
 
     u0 = brentq(surge, 1e-4, 2.0)
     x0 = np.array([0.0, 0.0, 0.0, u0, 0.0, 0.0])
-    E = model.dive_plane_derivative(x0, _fin_tau3(d0, params))
+    E = model.dive_plane_derivative(x0, fin_tau3(d0, params))
     return {"delta": d0, "x": x0, "u": u0, "E": E}
 
 
@@ -70,7 +71,7 @@ def find_trim(params: NRLParameters, model: VehicleModel | None = None) -> dict:
 
     def residual(y: np.ndarray) -> np.ndarray:
         u, w, th, d = y
-        xd = model.dive_plane_derivative(np.array([0.0, 0.0, th, u, w, 0.0]), _fin_tau3(d, params))
+        xd = model.dive_plane_derivative(np.array([0.0, 0.0, th, u, w, 0.0]), fin_tau3(d, params))
         return np.array([xd[3], xd[4], xd[5], xd[1]])
 
     y, _, ier, msg = fsolve(residual, [nom["u"], 0.0, 0.0, nom["delta"]], full_output=True, xtol=1e-13)
@@ -114,13 +115,13 @@ def linearise_dive_plane(params: NRLParameters, point: dict | None = None) -> di
     model = VehicleModel(params)
     pt = point if point is not None else find_trim(params, model)
     x0, d0 = np.asarray(pt["x"], float), float(pt["delta"])
-    A = numerical_jacobian(lambda x: model.dive_plane_derivative(x, _fin_tau3(d0, params)), x0)
-    B_delta = numerical_jacobian(lambda d: model.dive_plane_derivative(x0, _fin_tau3(d[0], params)), np.array([d0]))
+    A = numerical_jacobian(lambda x: model.dive_plane_derivative(x, fin_tau3(d0, params)), x0)
+    B_delta = numerical_jacobian(lambda d: model.dive_plane_derivative(x0, fin_tau3(d[0], params)), np.array([d0]))
     T0, L0 = float(mean_thrust(d0, params.fins)), float(mean_lift(d0, params.fins))
     B_forces = numerical_jacobian(
         lambda f: model.dive_plane_derivative(x0, _tau3_forces(f[0], f[1], params)), np.array([T0, L0])
     )
-    tau0 = _fin_tau3(d0, params)
+    tau0 = fin_tau3(d0, params)
     B_tau = numerical_jacobian(lambda tau: model.dive_plane_derivative(x0, tau), tau0)
     E = model.dive_plane_derivative(x0, tau0)
     return {

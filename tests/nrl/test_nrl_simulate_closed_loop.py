@@ -1,17 +1,19 @@
-"""Fin modes and closed-loop runs of the NRL vehicle with the fin model (paper Fig. 6, 8, 10)."""
+"""Fin modes and closed-loop runs of the NRL vehicle with the fin model (paper Fig. 8, 10), on the identified
+vehicle under the paper's controller (the PI and loop lag that reproduce its margins)."""
 
-import dataclasses
 import warnings
 
 import numpy as np
 import pytest
 
 from biouuv.components.nrl.depth_control import DepthControllerConfig
-from biouuv.components.nrl.parameters import NRLParameters
+from biouuv.components.nrl.linearise import linearise_dive_plane, simulate_discrete_depth_step
+from biouuv.components.nrl.parameters import parameter_set
 from biouuv.components.nrl.reference import depth_step, simulate
 
 warnings.filterwarnings("ignore", module="control")
-P = NRLParameters()
+P = parameter_set("identified")
+LIN = linearise_dive_plane(P)
 
 
 def test_fin_force_modes_give_nearly_the_same_response():
@@ -27,68 +29,37 @@ def test_fin_force_modes_give_nearly_the_same_response():
         assert x[-1, 1] == pytest.approx(ref[1], abs=0.05)  # depth after 30 s
 
 
-def _slope(run, t0, t1):
-    t, z = run["t"], run["z"]
-    i0, i1 = np.searchsorted(t, t0), np.searchsorted(t, t1)
-    return (z[i1] - z[i0]) / (t[i1] - t[i0])
+def test_linear_reference_equals_the_exact_discrete_model():
+    """Two routes to the same sampled loop: the monolithic reference (solve_ivp stroke by stroke, the fins'
+    actuation lag splitting each stroke, the controller sampling the state at the instant) on the linearised plant,
+    and the exact discrete model (zero-order hold with the delayed input, linearise.implemented_discrete_model).
+    A 2 cm step keeps δ off its limits; the depths agree at the samples to the integration tolerance."""
+    config = DepthControllerConfig.for_vehicle(P)
+    ref = depth_step(P, step=0.02, plant="linear", t_final=30, lin=LIN, rtol=1e-10)
+    disc = simulate_discrete_depth_step(LIN, config, step=0.02, n=30, lag=P.fins.actuation_lag)
+    z_ref = np.interp(disc["t"], ref["t"], ref["z"])
+    assert np.all((ref["control_delta"] > 0) & (ref["control_delta"] < 1))
+    assert np.max(np.abs(z_ref - disc["z_avg"])) < 1e-7 * 0.02 / 1e-3
+    assert np.max(np.abs(ref["control_delta"] - disc["delta"][1:30])) < 1e-6
 
 
-def test_closed_loop_one_metre_depth_step_nonlinear_and_linear():
-    # paper Fig. 10 on the default vehicle (fin roots 3 cm ahead of the CB, z_G = 10 mm) with the designed
-    # gains: both meet the spec and agree. Measured: nonlinear overshoot 0.51 %, settling 45.9 s; linearised
-    # 0.23 %, 52.1 s; max |Δz| 0.12 m. The step is still authority-limited — δ sits at 0 from 1 s to 44 s
-    # (nonlinear), 50 s (linear) — but with the fin lift's pitch moment the linear model's descent at δ = 0
-    # stays close to the nonlinear one: 0.0193 against 0.0224 m/s (1.16×; 1.86× with the fins at the CB,
-    # below)
-    nl = depth_step(P, plant="dive", t_final=120)
-    li = depth_step(P, plant="linear", t_final=120)
-    for r in (nl, li):
-        assert r["overshoot_pct"] <= 30 and r["settling_s"] <= 60  # the spec
-        assert abs(np.interp(60.0, r["t"], r["z"]) - 1.0) < 0.05
-        assert abs(r["z"][-1] - 1.0) < 0.01  # both end at the target
-        assert np.all((r["control_delta"] >= 0) & (r["control_delta"] <= 1))
-        assert np.min(r["control_delta"][:30]) == 0.0
-    assert nl["overshoot_pct"] == pytest.approx(0.51, abs=0.05) and li["overshoot_pct"] == pytest.approx(0.23, abs=0.05)
-    assert nl["settling_s"] == pytest.approx(45.9, abs=0.5) and li["settling_s"] == pytest.approx(52.1, abs=0.5)
-    assert abs(nl["settling_s"] - li["settling_s"]) < 10.0  # Fig. 10: similar settling
-    assert np.max(np.abs(nl["z"] - li["z"])) < 0.15
-    assert _slope(li, 15, 30) == pytest.approx(0.0193, abs=5e-4)
-    assert _slope(nl, 15, 30) / _slope(li, 15, 30) == pytest.approx(1.16, abs=0.05)
-
-
-def test_one_metre_depth_step_with_the_fins_at_the_cb_misses_fig_10():
-    """Evidence against the previous default (fin roots at the CB, z_G = 5 mm, its gains 9.5/0.1/3.0 by
-    the same design procedure): the nonlinear vehicle meets the spec (1.4 %, 44.8 s) but the linearised
-    model settles only at 78 s (0.73 m at 60 s). With no lift moment, δ sits at 0 from 1 s to 44 s
-    (nonlinear), 77 s (linear), and at δ = 0 the linear model descends at 0.0124 m/s against the nonlinear
-    0.023 m/s (the speed drops from 0.205 to 0.126 m/s, which shrinks the u·w pitch moment that turns heave
-    into climb; the linearisation keeps u0 in it)."""
-    p = dataclasses.replace(P, fin_x=0.0, z_G=0.005)
-    config = DepthControllerConfig.for_vehicle(p, kp=9.5, ki=0.1, kd=3.0)
-    nl = depth_step(p, plant="dive", t_final=120, config=config)
-    li = depth_step(p, plant="linear", t_final=120, config=config)
-    assert nl["overshoot_pct"] <= 30 and nl["settling_s"] <= 60
-    assert nl["settling_s"] == pytest.approx(44.8, abs=0.5)
-    assert li["overshoot_pct"] <= 30 and li["settling_s"] == pytest.approx(78.2, abs=0.5)
-    assert np.min(nl["control_delta"][:30]) == 0.0 and np.min(li["control_delta"][:30]) == 0.0
-    assert _slope(li, 15, 30) == pytest.approx(0.0124, abs=5e-4)
-    assert _slope(nl, 15, 30) / _slope(li, 15, 30) == pytest.approx(1.86, abs=0.1)
-
-
-def test_small_depth_step_linear_and_nonlinear_agree():
-    # a 2 cm step keeps δ inside its limits (Kp·2 cm = 0.1 from the trim δ 0.342); measured max |Δz| 1.2 %
-    # of the step, overshoot 3.7 % (nonlinear) and 3.2 % (linear)
-    step = 0.02
-    nl = depth_step(P, plant="dive", t_final=60, step=step)
-    li = depth_step(P, plant="linear", t_final=60, step=step)
-    assert np.all((nl["control_delta"] > 0) & (nl["control_delta"] < 1))
-    assert np.max(np.abs(nl["z"] - li["z"])) < 0.03 * step
-    assert abs(nl["overshoot_pct"] - li["overshoot_pct"]) < 1.0
+def test_linearisation_error_grows_with_the_step():
+    """Fig. 10's "linear ≈ nonlinear" is a small-signal statement: the nonlinear-minus-linear depth difference,
+    relative to the step, is far smaller for a 2 cm step than for the 1 m step (second order in the amplitude);
+    and for the 1 m step the two still agree within 15 % of the step and end at the same depth."""
+    rel = {}
+    for step in (0.02, 1.0):
+        nl = depth_step(P, plant="dive", t_final=70, step=step, lin=LIN)
+        li = depth_step(P, plant="linear", t_final=70, step=step, lin=LIN)
+        rel[step] = np.max(np.abs(nl["z"] - li["z"])) / step
+        assert abs(nl["z"][-1] - li["z"][-1]) < 0.02 * step
+    assert rel[0.02] < 0.1 * rel[1.0]
+    assert rel[1.0] < 0.15
 
 
 def test_closed_loop_step_with_fin_ripple_and_in_6dof():
     r = depth_step(P, plant="6dof", fin_mode="mean_sinusoid", t_final=70, rtol=1e-5)
-    assert r["overshoot_pct"] <= 30 and r["settling_s"] <= 60
+    assert r["overshoot_pct"] <= 30 and r["settling_s"] <= 60  # the project's spec for the 1 m step
     # δ changes only at sample instants (two strokes), and is held over each stroke
     d = r["stroke_delta"]
     assert np.array_equal(d[0::2], d[1::2])
