@@ -55,6 +55,14 @@ checks:
   - {name: linear_final_depth, signal: lin.depth, after: 60.0, reference: 1.0, max_abs_error: 0.05}
   - {name: linear_overshoot, signal: lin.depth, reference: 1.0, initial: 0.0, overshoot: 0.30}
   - {name: linear_settling, signal: lin.depth, reference: 1.0, tolerance: 0.05, settling_time: 60.0}
+  # the linearised loop never reaches a δ limit (δ in [0.001, 0.565]), so it is the sampled linear loop that
+  # python-control computes (report.vehicle_loop: the PI × our implemented plant with the exact actuation delay;
+  # tf algebra): unit step overshoot 13.42 %, the last sample outside 5 cm at 28 s. Through the FMUs (fin
+  # ripple, the controller's first sample at 1 s): 13.20 %, 28.95 s
+  - {name: linear_overshoot_as_python_control, signal: lin.depth, reference: 1.0, initial: 0.0, overshoot: 0.144,
+     description: "python-control: 13.42 % (+1 point for the fin ripple)"}
+  - {name: linear_settling_as_python_control, signal: lin.depth, reference: 1.0, tolerance: 0.05, settling_time: 30.0,
+     description: "python-control: 28 s, one sample later through the FMUs"}
   # Fig. 10: the nonlinear and linearised responses nearly coincide (within 15 % of the step all along) and end
   # at the same depth and pitch (the trim of the new depth is the same steady state)
   - {name: fig10_agree_during_the_step, signal: lin.depth, reference: nl.depth, max_abs_error: 0.15}

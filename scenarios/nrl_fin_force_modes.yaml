@@ -2,10 +2,11 @@ name: nrl_fin_force_modes
 description: >
   NRL pectoral-fin UUV, open loop with the three fin-force modes side by side (paper Fig. 8): the
   full one-stroke force time histories (the bundled synthetic CSV, mean + two harmonics), mean +
-  sinusoid, and the per-stroke mean alone; same rib deflection delta = 0.6, from rest, dive-plane body.
-  The 0.5 s stroke is far faster than the vehicle (surge time constant about 2 s, heave/pitch modes
-  about 1.3 s), so the responses nearly coincide: the ripple is a few mm/s in speed and a fraction of a
-  millimetre in depth. Bodies step before their fins (zero-order hold of the fin load at 0.01 s).
+  sinusoid, and the per-stroke mean alone; same rib deflection delta = 0.6, from rest, dive-plane body,
+  identified vehicle. The 0.5 s stroke is far faster than the vehicle, so the responses nearly coincide:
+  the ripple is a few cm/s in speed (the identified thrust scale k_T = 4 makes the thrust ripple four times
+  REFERENCE B5's) and the start-up of the pitch ripple leaves a couple of centimetres in depth. Bodies step
+  before their fins (zero-order hold of the fin load at 0.01 s).
 experiment: {start: 0.0, stop: 40.0, step: 0.01, record_interval: 0.02}
 components:
   hist:      {fmu: VehicleBody, parameters: {parameter_set: identified, mode: dive_plane}}
@@ -28,24 +29,28 @@ record: [hist.depth, hist.theta, hist.u, hist_fins.delta_left_latched, hist_fins
          sine.depth, sine.theta, sine.u, sine_fins.delta_left_latched, sine_fins.thrust, sine_fins.lift,
          mean.depth, mean.theta, mean.u, mean_fins.delta_left_latched, mean_fins.thrust, mean_fins.lift]
 checks:
-  # the thrust oscillation (p2p 0.46 N at delta = 0.6) on the surge inertia m + A11 = 2.12 kg gives a speed
-  # ripple of 0.23 N / (2.12 kg * 4 pi rad/s) = 0.0086 m/s; starting the oscillation from rest adds an
-  # offset of the same size that the drag takes out in a few seconds (measured 0.0082 / 0.0086 after 10 s,
-  # 0.0147 / 0.0169 from the start)
-  - {name: speed_history_vs_mean, signal: hist.u, reference: mean.u, after: 10.0, max_abs_error: 0.01}
-  - {name: speed_sinusoid_vs_mean, signal: sine.u, reference: mean.u, after: 10.0, max_abs_error: 0.01}
-  - {name: speed_startup_history, signal: hist.u, reference: mean.u, max_abs_error: 0.02}
-  - {name: speed_startup_sinusoid, signal: sine.u, reference: mean.u, max_abs_error: 0.02}
-  # "nearly the same response": depth within 1 cm and pitch within 0.5 deg over the run (measured 6.0 mm,
-  # 4.9 mrad, both from the start-up of the heave/pitch ripple)
-  - {name: depth_history_vs_mean, signal: hist.depth, reference: mean.depth, max_abs_error: 0.01}
-  - {name: depth_sinusoid_vs_mean, signal: sine.depth, reference: mean.depth, max_abs_error: 0.01}
-  - {name: pitch_history_vs_mean, signal: hist.theta, reference: mean.theta, max_abs_error: 0.0087}
-  - {name: pitch_sinusoid_vs_mean, signal: sine.theta, reference: mean.theta, max_abs_error: 0.0087}
-  # the mean speed is the same to second order in the ripple ((0.0086 / 0.20)^2 = 0.2 % at the 0.204 m/s
-  # it reaches; measured 0.013 %)
-  - {name: mean_speed_history, signal: hist.u, denominator: mean.u, after: 20.0, ratio_between: [0.995, 1.005]}
-  - {name: mean_speed_sinusoid, signal: sine.u, denominator: mean.u, after: 20.0, ratio_between: [0.995, 1.005]}
+  # speed: the thrust ripple on the surge inertia m + A11 = 2.197 kg, integrated without damping (the drag's time
+  # constant is seconds, the stroke 0.5 s), gives a velocity ripple of amplitude a = 0.0330 m/s for the
+  # sinusoid (k_T p2p_T(0.6) / 2 = 0.912 N over 2.197 kg x 4 pi rad/s) and half-p2p 0.0311 m/s for the time
+  # history (its one-stroke table integrated); limits 1.1 a (measured 0.0336 / 0.0315 after 10 s). Started from
+  # rest, the ripple carries an offset that the drag takes out: at most the ripple's p2p, 2 a = 0.0661 and
+  # 0.0623 m/s (measured 0.0643 / 0.0566 from the start)
+  - {name: speed_history_vs_mean, signal: hist.u, reference: mean.u, after: 10.0, max_abs_error: 0.0342}
+  - {name: speed_sinusoid_vs_mean, signal: sine.u, reference: mean.u, after: 10.0, max_abs_error: 0.0363}
+  - {name: speed_startup_history, signal: hist.u, reference: mean.u, max_abs_error: 0.0623}
+  - {name: speed_startup_sinusoid, signal: sine.u, reference: mean.u, max_abs_error: 0.0661}
+  # depth and pitch: the start-up offset of the pitch ripple, times the forward speed, moves the depth. The
+  # monolithic reference (reference.simulate, solve_ivp at rtol 1e-8, stroke by stroke) gives 26.0 / 27.9 mm and
+  # 14.1 / 14.2 mrad (sinusoid / history against mean); the FMUs within 10 % of it (measured 25.9 / 28.5 mm,
+  # 14.1 / 14.5 mrad)
+  - {name: depth_history_vs_mean, signal: hist.depth, reference: mean.depth, max_abs_error: 0.0307}
+  - {name: depth_sinusoid_vs_mean, signal: sine.depth, reference: mean.depth, max_abs_error: 0.0286}
+  - {name: pitch_history_vs_mean, signal: hist.theta, reference: mean.theta, max_abs_error: 0.0156}
+  - {name: pitch_sinusoid_vs_mean, signal: sine.theta, reference: mean.theta, max_abs_error: 0.0155}
+  # the mean speed is the same to second order in the ripple: (a / u)^2 / 2 = (0.033 / 0.427)^2 / 2 = 0.3 % at the
+  # 0.427 m/s it reaches (measured 0.06 % / 0.08 %)
+  - {name: mean_speed_history, signal: hist.u, denominator: mean.u, after: 20.0, ratio_between: [0.997, 1.003]}
+  - {name: mean_speed_sinusoid, signal: sine.u, denominator: mean.u, after: 20.0, ratio_between: [0.997, 1.003]}
 plots:
   - {title: Forward speed, signals: [hist.u, sine.u, mean.u], ylabel: m/s}
   - {title: Depth, signals: [hist.depth, sine.depth, mean.depth], ylabel: m}

@@ -577,6 +577,7 @@ def save_bode_plot(path, dpi: int = 70):
     import matplotlib.pyplot as plt
 
     from .parameters import parameter_set
+    from .report import finish_bode_figure  # imported here: report imports from this module inside a function
 
     w = np.geomspace(0.01, 3.0, 300)
     fig, (am, ap) = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
@@ -586,16 +587,7 @@ def save_bode_plot(path, dpi: int = 70):
     for label, resp in curves.items():
         am.semilogx(w, 20 * np.log10(np.abs(resp)), label=label)
         ap.semilogx(w, np.degrees(np.unwrap(np.angle(resp))), label=label)
-    am.set_ylabel("|P| [dB, m per unit δ]")
-    ap.set_ylabel("arg P [deg]")
-    ap.set_xlabel("ω [rad/s]")
-    am.legend(fontsize=8)
-    am.grid(True, which="both", lw=0.3)
-    ap.grid(True, which="both", lw=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return finish_bode_figure(fig, am, ap, ("|P| [dB, m per unit δ]", "arg P [deg]"), path, dpi)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -181,11 +181,18 @@ def bode_loops_plot(result: dict, path: str | Path, dpi: int = 80) -> Path:
     ax_p.axhline(-180.0, color="0.6", lw=0.8)
     ax_m.plot([p["wg"], p["wg"]], [0, -p["gm_db"]], "k-", lw=2, label=f"paper GM {p['gm_db']} dB @ {p['wg']}")
     ax_p.plot([p["wp"], p["wp"]], [-180, -180 + p["pm_deg"]], "k-", lw=2, label=f"paper PM {p['pm_deg']}° @ {p['wp']}")
-    ax_m.set_ylabel("|L| [dB]")
-    ax_p.set_ylabel("arg L [deg]")
+    ax_p.legend(fontsize=8)
+    return finish_bode_figure(fig, ax_m, ax_p, ("|L| [dB]", "arg L [deg]"), path, dpi)
+
+
+def finish_bode_figure(fig, ax_m, ax_p, ylabels: tuple[str, str], path: str | Path, dpi: int) -> Path:
+    """Label, grid and save a two-panel Bode figure (magnitude, phase against ω), legend on the magnitude."""
+    import matplotlib.pyplot as plt
+
+    ax_m.set_ylabel(ylabels[0])
+    ax_p.set_ylabel(ylabels[1])
     ax_p.set_xlabel("ω [rad/s]")
     ax_m.legend(fontsize=8)
-    ax_p.legend(fontsize=8)
     ax_m.grid(True, which="both", lw=0.3)
     ax_p.grid(True, which="both", lw=0.3)
     fig.tight_layout()
@@ -303,6 +310,24 @@ def paper_loop_report(ki_max: bool = False) -> tuple[str, dict]:
             f" against the paper's {p['wg']} rad/s"
         )
     return "\n".join(lines), {"gm_db": m["gm_db"], "gm_freq": m["wg"], "pm_deg": m["pm_deg"], "pm_freq": m["wp"]}
+
+
+def lag_scan_report(lags=(0.0, 0.1, PAPER_LOOP["lag"], 0.25, 0.5)) -> str:
+    """The lag's candidates against the margins: for each τ, the Kp (Ki = 0) that gives eq. 6.3's loop the paper's
+    GM of 17.2 dB, and the other three margin numbers it then has. Only τ near 0.166 s also puts the phase
+    crossover at 0.681 rad/s: a lag of a whole stroke's mean (0.25 s) or of a whole sample's (0.5 s) does not."""
+    from scipy.optimize import brentq
+
+    lines = ["the lag against the margins (Kp set for GM 17.2 dB, Ki = 0):"]
+    for lag in lags:
+        kp = brentq(lambda k, t=lag: margins(paper_loop(k, 0.0, t))["gm_db"] - PAPER_MARGINS["gm_db"], 0.1, 2.0)
+        m = margins(paper_loop(kp, 0.0, lag))
+        dwg, dwp = 100 * (m["wg"] / PAPER_MARGINS["wg"] - 1), 100 * (m["wp"] / PAPER_MARGINS["wp"] - 1)
+        lines.append(
+            f"  τ = {lag:.4f} s: Kp {kp:.4f}, GM at {m['wg']:.3f} rad/s ({dwg:+.1f} %),"
+            f" PM {m['pm_deg']:.2f} deg at {m['wp']:.3f} rad/s ({dwp:+.1f} %)"
+        )
+    return "\n".join(lines)
 
 
 def lag_shape_report(params: NRLParameters, lag: float = PAPER_LOOP["lag"]) -> str:
@@ -430,10 +455,26 @@ def sensitivity_map(params: NRLParameters | None = None, n: int = 7, speed_ratio
             except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
                 row["error"] = str(exc)
             if speed_ratio:
-                row["speed_ratio"] = open_loop_speed(q, 1.0)["u"] / open_loop_speed(q, 0.0)["u"]
+                runs = [open_loop_speed(q, d) for d in (0.0, 1.0)]
+                row["speed_ratio"] = runs[1]["u"] / runs[0]["u"]
+                # a ratio of steady speeds only where both runs end in a stable steady glide (else the vehicle
+                # loops or still drifts, and the ratio is of 60 s runs)
+                row["steady"] = all(
+                    _ends_in_steady_glide(q, d, r["run"]) for d, r in zip((0.0, 1.0), runs, strict=True)
+                )
             rows.append(row)
         out[name] = rows
     return out
+
+
+def _ends_in_steady_glide(params: NRLParameters, delta: float, run: dict) -> bool:
+    """Whether the open-loop run at ``delta`` ends within 1 % (speed) and 0.01 rad (pitch) of a stable steady
+    glide (identification.glide_stability, from the run's end)."""
+    from .identification import glide_stability
+
+    x = run["x"][-1]
+    g = glide_stability(params, delta, (x[2], x[3], x[4]))
+    return bool(g["exists"] and g["slowest"] < 0 and abs(x[2] - g["theta"]) < 0.01 and abs(x[3] / g["u"] - 1) < 0.01)
 
 
 def format_sensitivity(result: dict) -> str:
@@ -449,6 +490,7 @@ def format_sensitivity(result: dict) -> str:
             lines.append(
                 f"{r['value'] * scale:12.3f}  {r['gm_db']:7.2f}  {r['pm_deg']:8.2f}  {r['wg']:10.3f}  {r['wp']:10.3f}"
                 f"  {r['depth_rate']:12.4f}  {r['trim_theta_deg']:12.2f}  {r.get('speed_ratio', float('nan')):5.3f}"
+                + ("" if r.get("steady", True) else " (not in a steady glide at 60 s)")
             )
     return "\n".join(lines)
 
@@ -474,7 +516,12 @@ def save_sensitivity_plots(result: dict, path: str | Path, marks: dict | None = 
         ax.axhline(PAPER_MARGINS["pm_deg"] / 5.0, color="C1", ls=":", lw=1, label="paper PM 50.3 / 5")
         ax.grid(True, lw=0.3)
         ax2 = axes[1, col]
-        ax2.plot(np.array([r["value"] for r in rows]) * scale, [r.get("speed_ratio", np.nan) for r in rows], "o-")
+        xs = np.array([r["value"] for r in rows]) * scale
+        ratio = np.array([r.get("speed_ratio", np.nan) for r in rows])
+        steady = np.array([r.get("steady", True) for r in rows])
+        ax2.plot(xs, ratio, "-", color="C0")
+        ax2.plot(xs[steady], ratio[steady], "o", color="C0", label="steady glides")
+        ax2.plot(xs[~steady], ratio[~steady], "o", mfc="none", color="C0", label="not in a steady glide at 60 s")
         ax2.axhline(2.0, color="k", ls=":", lw=1, label="paper ≈ 2 (Fig. 6)")
         ax2.set_xlabel(label)
         ax2.grid(True, lw=0.3)
@@ -539,6 +586,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.paper_loop:
         text, result = paper_loop_report(ki_max=a.ki_max)
         print(text)
+        print(lag_scan_report())
         print(lag_shape_report(params))
         if a.json is not None:
             a.json.write_text(json.dumps(result, indent=1) + "\n")

@@ -99,6 +99,20 @@ def tail_report(
         tau_d = FinDisturbance(params, distance=d).torques(0.0, np.zeros(4))
         static_caudal[label] = [d / INCH, float(-np.linalg.solve(m0, tau_d)[3] / kp_loose)]
 
+    # the disturbance's point of application along the fin (every inch, and the sign change between)
+    static_by_distance = []
+    for d_in in (*range(1, 11), 6.375, 7.1, 7.2):
+        tau_d = FinDisturbance(params, distance=d_in * INCH).torques(0.0, np.zeros(4))
+        static_by_distance.append([float(d_in), float(-np.linalg.solve(m0, tau_d)[3] / kp_loose)])
+    static_by_distance.sort()
+
+    # trailing edge: lateral excursion (exact chain geometry, links at absolute angles Σq) and slope; Strouhal
+    # number St = f A / U with A the peak-to-peak excursion; the spine wave's tangent slope at the tail's end
+    link_angles = np.cumsum(q, axis=1)
+    te_lateral = np.sum(np.asarray(params.link_lengths) * np.sin(link_angles), axis=1)
+    wave_te = wave.derivatives(np.asarray(params.stations)[-1], t)
+    te_excursion = float(np.ptp(te_lateral))
+
     sweep = []
     for speed in speeds:
         pm = hydro.froude_efficiency(q, qd, float(speed))
@@ -140,6 +154,12 @@ def tail_report(
         "static_disturbance_error_kp_spec": (-accel_dist / kp_spec).tolist(),
         "fin_hydro_centre_of_pressure_inch": fin_cop / INCH,
         "static_caudal_error_kp_loose_by_point": static_caudal,
+        "static_caudal_error_kp_loose_by_distance": static_by_distance,
+        "disturbance_over_caudal_torque": float(disturbance.moment / amp[3]),
+        "trailing_edge_excursion": te_excursion,
+        "strouhal": trajectory.frequency * te_excursion / float(U),
+        "trailing_edge_slope_deg": float(np.degrees(np.max(np.abs(link_angles[:, -1])))),
+        "wave_trailing_edge_slope_deg": float(np.degrees(np.max(np.abs(np.arctan(wave_te["y_x"]))))),
         "sweep": sweep,
     }
 
@@ -178,6 +198,10 @@ def format_report(r: dict[str, Any]) -> str:
         _row("  joints-on-wave amplitudes [deg]", r["chord_fit_amplitude_deg"], "{:9.2f}"),
         f"  documents: ~{e['discrete_over_continuous_documents']:g}; REFERENCE quick fit: "
         f"~{e['discrete_over_continuous_reference']:g}",
+        f"  trailing-edge slope amplitude: chain (caudal link, Σq) {r['trailing_edge_slope_deg']:.2f} deg; spine-wave "
+        f"tangent at the tail's end {r['wave_trailing_edge_slope_deg']:.2f} deg",
+        f"  trailing-edge excursion {r['trailing_edge_excursion']:.4f} m peak to peak: Strouhal number f A / U = "
+        f"{r['strouhal']:.3f} (efficient fish swim at 0.25-0.35)",
         "",
         "Passive tail (open loop, linear): eigenvalues [1/s]",
         "  " + ", ".join(f"{re:+.2f}{im:+.2f}j" if im else f"{re:+.2f}" for re, im in r["eigenvalues"]),
@@ -192,7 +216,7 @@ def format_report(r: dict[str, Any]) -> str:
         f"  design-spec limits: K_P = {r['gains_design_spec'][0]:.1f} 1/s^2, K_D = {r['gains_design_spec'][1]:.1f} 1/s"
         f";  loose: K_P = {r['gains_loose'][0]:.1f}, K_D = {r['gains_loose'][1]:.1f}",
         f"  fin force {r['disturbance_force']:.1f} N at {r['disturbance_point_inch']:.3f} in aft of joint 4 "
-        "(150 in-lbf about it)",
+        f"(150 in-lbf about it: {100 * r['disturbance_over_caudal_torque']:.1f} % of the caudal torque amplitude)",
         _row("  tau_ext [N m]", r["disturbance_torques"], "{:9.2f}"),
         _row("  static error, K_P loose [rad]", r["static_disturbance_error_kp_loose"], "{:9.4f}"),
         _row("  static error, K_P design spec [rad]", r["static_disturbance_error_kp_spec"], "{:9.4f}"),
@@ -202,6 +226,8 @@ def format_report(r: dict[str, Any]) -> str:
             f"    {label:<32s} {d_in:6.3f} in: {err:+.4f} rad"
             for label, (d_in, err) in r["static_caudal_error_kp_loose_by_point"].items()
         ),
+        "  caudal static error at K_P loose vs distance aft of joint 4 (e = q_ref - q):",
+        *(f"    {d_in:6.3f} in: {err:+.4f} rad" for d_in, err in r["static_caudal_error_kp_loose_by_distance"]),
         "",
         "Speed sweep (same trajectory)",
         "      U [m/s]   thrust [N]   power [W]   efficiency",

@@ -10,9 +10,10 @@ from biouuv.components.nrl.depth_control import (
     SampleSchedule,
 )
 from biouuv.components.nrl.fins import mean_lift
-from biouuv.components.nrl.parameters import NRLParameters
+from biouuv.components.nrl.parameters import parameter_set
+from biouuv.components.nrl.trim import find_trim
 
-P = NRLParameters()
+P = parameter_set("identified")
 
 
 def test_hover_bias_balances_net_weight():
@@ -22,7 +23,8 @@ def test_hover_bias_balances_net_weight():
 
 
 def test_signs_and_bumpless_start():
-    cfg = DepthControllerConfig.for_vehicle(P)
+    # with an integral, the start is bumpless at any δ (the integral is preset to it)
+    cfg = DepthControllerConfig.for_vehicle(P, kp=0.5, ki=0.02, kd=0.0)
     c = DepthController(cfg)
     c.initialise(2.0, 0.3)
     assert c.step(2.0, 0.0, 2.0) == pytest.approx(0.3)  # steady: no bump
@@ -31,6 +33,17 @@ def test_signs_and_bumpless_start():
     c3 = c.copy()
     assert c3.step(2.0, 0.05, 2.0) < 0.3  # nose-up pitch rate → less lift (damps)
     assert c.step(2.0, 0.0, 2.0) == pytest.approx(0.3)  # copies are independent
+
+
+def test_default_controller_starts_without_a_bump_at_the_trim():
+    """The paper's loop has no integral (DEFAULT_GAINS): bumpless only because the budget trims the vehicle level
+    at the hover bias, so the trim δ is δ0."""
+    cfg = DepthControllerConfig.for_vehicle(P)
+    assert cfg.ki == 0.0 and cfg.sampling == "instant"
+    c = DepthController(cfg)
+    delta = find_trim(P)["delta"]
+    c.initialise(1.0, delta)
+    assert c.step(1.0, 0.0, 1.0) == pytest.approx(delta, abs=1e-12)
 
 
 def test_anti_windup_freezes_integral_in_saturation():

@@ -98,3 +98,29 @@ def test_command_is_latched_at_stroke_boundaries_and_state_restores():
     assert np.allclose(other.load(0.7), fins.load(0.7))
     fins.command(5.0)
     assert fins.state.pending_left == 1.0  # limited to [0, 1]
+
+
+@pytest.mark.parametrize("mode", ["mean", "mean_sinusoid", "time_history"])
+def test_thrust_scale_scales_the_whole_thrust_and_nothing_else(mode):
+    scaled = dataclasses.replace(F, thrust_scale=4.0)
+    table = FinForceTable() if mode == "time_history" else None
+    for delta, phase in ((0.0, 0.1), (0.6, 0.37), (1.0, 0.8)):
+        t1, l1, s1 = fin_forces(delta, phase, F, mode, table)
+        t4, l4, s4 = fin_forces(delta, phase, scaled, mode, table)
+        assert t4 == pytest.approx(4.0 * t1, rel=1e-12) and (l4, s4) == (l1, s1)
+
+
+def test_actuation_lag_keeps_the_previous_stroke_for_its_duration():
+    """One kinematics set per stroke (latched at its start); with the lag τ the fin still does the previous
+    stroke's δ for the first τ of the stroke, then the new one, until the next stroke starts."""
+    p = dataclasses.replace(P, fins=dataclasses.replace(F, actuation_lag=0.166))
+    pair = PectoralFinPair(p, "mean", delta0=0.2)
+    pair.command(0.8)
+    pair.advance(0.5 + 1e-12)  # the stroke starting at 0.5 s latches 0.8
+    assert pair.state.delta_left == 0.8
+    assert pair.applied(0.6) == (0.2, 0.2) and pair.applied(0.5 + 0.166) == (0.8, 0.8)
+    assert np.allclose(pair.load(0.6), fin_pair_load(0.2, 0.2, 0.2, p, "mean"))
+    pair.advance(1.0 + 1e-12)  # the next stroke keeps 0.8: the lag changes nothing
+    assert pair.applied(1.01) == (0.8, 0.8)
+    with pytest.raises(ValueError, match="one stroke"):
+        dataclasses.replace(F, actuation_lag=0.5)

@@ -9,6 +9,7 @@ import sys
 import textwrap
 import zipfile
 
+import control
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
@@ -17,12 +18,14 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from biouuv.components.nrl.fins import fin_pair_load
-from biouuv.components.nrl.parameters import NRLParameters
+from biouuv.components.nrl.linearise import paper_loop
+from biouuv.components.nrl.paper_plant import PAPER_LOOP, PAPER_TF_GAIN, PAPER_TF_POLES, PAPER_TF_ZEROS
+from biouuv.components.nrl.parameters import PARAMETER_SETS, parameter_set
 from biouuv.components.nrl.trim import find_trim, hover_bias, linearise_dive_plane
 from biouuv.validate import validate
 
-NRL_FMUS = ("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane")
-P = NRLParameters()
+NRL_FMUS = ("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane", "PaperDivePlane")
+P = parameter_set("identified")
 H = 0.01
 
 
@@ -71,6 +74,39 @@ def test_fmus_validate_clean(fmu_dir, name):
     assert problems == []
 
 
+def test_every_nrl_fmu_takes_the_parameter_set_and_biouuv_info_shows_it(fmu_dir):
+    for name in NRL_FMUS:
+        md = read_model_description(str(fmu_dir / f"{name}.fmu"))
+        var = {v.name: v for v in md.modelVariables}["parameter_set"]
+        assert var.causality == "parameter" and var.type == "String" and var.start == "identified"
+        out = subprocess.run(
+            [sys.executable, "-m", "biouuv", "info", str(fmu_dir / f"{name}.fmu")],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert out.returncode == 0 and "parameter_set" in out.stdout and "'identified'" in out.stdout
+    # a name outside the sets is refused at initialisation, naming the variable
+    with pytest.raises(FMICallException):
+        Fmu(fmu_dir, "VehicleBody", parameter_set="tuned")
+
+
+@pytest.mark.parametrize("name", PARAMETER_SETS)
+def test_parameter_set_reaches_every_fmu(fmu_dir, name):
+    """The trim speed differs between the sets (k_T), the controller's start δ is the set's trim δ."""
+    params = parameter_set(name)
+    trim = find_trim(params)
+    body = Fmu(fmu_dir, "VehicleBody", parameter_set=name, mode="dive_plane", start_at_trim=True)
+    lin = Fmu(fmu_dir, "LinearDivePlane", parameter_set=name)
+    ctrl = Fmu(fmu_dir, "DepthController", parameter_set=name)
+    fins = Fmu(fmu_dir, "PectoralFin", parameter_set=name, mode="mean", delta_left=0.5, delta_right=0.5)
+    assert body.get("u") == pytest.approx([trim["u"]], rel=1e-12) and lin.get("u") == pytest.approx([trim["u"]])
+    assert ctrl.get("delta") == pytest.approx([trim["delta"]], abs=1e-12)
+    assert fins.get("thrust_mean") == pytest.approx([0.12 * params.fins.thrust_scale], rel=1e-12)
+    for f in (body, lin, ctrl, fins):
+        f.close()
+
+
 def test_model_descriptions_declare_units_ranges_and_feedthrough(fmu_dir):
     md = {n: read_model_description(str(fmu_dir / f"{n}.fmu")) for n in NRL_FMUS}
     body = {v.name: v for v in md["VehicleBody"].modelVariables}
@@ -80,6 +116,7 @@ def test_model_descriptions_declare_units_ranges_and_feedthrough(fmu_dir):
     assert all(u.dependencies == [] for u in md["VehicleBody"].outputs)
     assert all(u.dependencies == [] for u in md["LinearDivePlane"].outputs)
     assert all(u.dependencies == [] for u in md["DepthController"].outputs)
+    assert all(u.dependencies == [] for u in md["PaperDivePlane"].outputs)
     # the fin loads depend on the δ inputs (at a stroke start the new command latches at once); phase not
     fins = {u.variable.name: {d.name for d in u.dependencies} for u in md["PectoralFin"].outputs}
     assert fins["tau[3]"] == {"delta_left", "delta_right"} and fins["phase"] == set()
@@ -151,7 +188,8 @@ def test_fin_and_controller_hidden_state_round_trips(fmu_dir):
 
 
 def test_pectoral_fin_latches_the_command_per_stroke(fmu_dir):
-    fins = Fmu(fmu_dir, "PectoralFin", mode="mean", delta_left=0.2, delta_right=0.2)
+    # the estimated set has no actuation lag: the force follows the latched δ at once (the lag: the next test)
+    fins = Fmu(fmu_dir, "PectoralFin", parameter_set="estimated", mode="mean", delta_left=0.2, delta_right=0.2)
     assert fins.get("delta_left_latched") == [0.2]  # the first stroke takes the command at its start
     t = 0.0
     for _ in range(20):  # to t = 0.2 s
@@ -165,7 +203,7 @@ def test_pectoral_fin_latches_the_command_per_stroke(fmu_dir):
     fins.fmu.doStep(t, H)  # reaches the boundary t = 0.5 s
     tau = fins.get(*(f"tau[{i}]" for i in range(1, 7)))
     assert fins.get("delta_left_latched", "delta_right_latched") == [0.9, 0.2]
-    assert np.allclose(tau, fin_pair_load(0.9, 0.2, 0.0, P, "mean"), rtol=1e-12, atol=1e-15)
+    assert np.allclose(tau, fin_pair_load(0.9, 0.2, 0.0, parameter_set("estimated"), "mean"), rtol=1e-12, atol=1e-15)
     # at a stroke start the outputs follow the input set at that instant (declared feedthrough) ...
     fins.set("delta_right", 0.7)
     assert fins.get("delta_right_latched") == [0.7]
@@ -175,8 +213,26 @@ def test_pectoral_fin_latches_the_command_per_stroke(fmu_dir):
     fins.close()
 
 
+def test_pectoral_fin_actuation_lag(fmu_dir):
+    """Identified set: the stroke starting at 0.5 s latches the new command, the force follows it 0.1655 s later
+    (at the first communication point at or after the lag's end)."""
+    fins = Fmu(fmu_dir, "PectoralFin", mode="mean", delta_left=0.2, delta_right=0.2)
+    t, applied = 0.0, []
+    for _ in range(100):
+        if abs(t - 0.3) < 1e-9:
+            fins.set("delta_left", 0.9)
+            fins.set("delta_right", 0.9)
+        fins.fmu.doStep(t, H)
+        t += H
+        applied.append((round(t, 6), *fins.get("delta_left_latched", "delta_left_applied", "lift_mean")))
+    latched = {tt: (lat, app, lift) for tt, lat, app, lift in applied}
+    assert latched[0.5][:2] == (0.9, 0.2) and latched[0.66][1] == 0.2 and latched[0.67][1] == 0.9
+    assert latched[0.67][2] == pytest.approx(0.1914 + 0.2742 * 0.9, rel=1e-12)
+    fins.close()
+
+
 def test_depth_controller_samples_whole_strokes_and_holds(fmu_dir):
-    ctrl = Fmu(fmu_dir, "DepthController", kp=2.0, ki=0.0, kd=0.0, kq=0.0)
+    ctrl = Fmu(fmu_dir, "DepthController", kp=2.0, ki=0.0, kd=0.0, kq=0.0, sampling="mean")
     deltas, avgs = [], []
     for i in range(300):
         t = i * H
@@ -192,11 +248,23 @@ def test_depth_controller_samples_whole_strokes_and_holds(fmu_dir):
     changes = np.flatnonzero(np.abs(np.diff(d)) > 0) + 1
     assert list(changes) in ([99], [99, 199], [99, 199, 299])
     assert avgs[99] == pytest.approx(1.0, abs=1e-12)
-    # the output starts at delta_init, by default the default vehicle's level-flight trim δ (0.342: the fin
-    # lift ahead of the CB trims it below the hover bias); with Ki = 0 there is no integral to preset, so
-    # after the first sample δ = δ0 - Kp e with the hover bias δ0 and e = 0.1 m (too shallow → less lift)
-    assert d[0] == pytest.approx(find_trim(P)["delta"], abs=1e-12) and d[0] == pytest.approx(0.342, abs=1e-3)
+    # the output starts at delta_init, by default the parameter set's level-flight trim δ (0.5: the budget trims
+    # it level at the hover bias); with Ki = 0 there is no integral to preset, so after the first sample
+    # δ = δ0 - Kp e with the hover bias δ0 and e = 0.1 m (too shallow → less lift)
+    assert d[0] == pytest.approx(find_trim(P)["delta"], abs=1e-12)
     assert d[150] == pytest.approx(hover_bias(P) - 2.0 * 0.1, abs=1e-12)
+
+
+def test_depth_controller_instant_sampling_takes_the_value_at_the_sample(fmu_dir):
+    ctrl = Fmu(fmu_dir, "DepthController", kp=2.0, ki=0.0, kd=0.0, kq=0.0)  # sampling "instant" by default
+    for i in range(100):
+        t = i * H
+        ctrl.set("depth", 1.0 + 0.2 * math.sin(4 * math.pi * (t + H) + 0.4))  # the value at the step's end
+        ctrl.set("depth_ref", 1.1)
+        ctrl.fmu.doStep(t, H)
+    (z, d) = ctrl.get("depth_avg", "delta")
+    assert z == pytest.approx(1.0 + 0.2 * math.sin(4 * math.pi * 1.0 + 0.4), abs=1e-12)
+    assert d == pytest.approx(hover_bias(P) - 2.0 * (1.1 - z), abs=1e-12)
     ctrl.close()
 
 
@@ -256,17 +324,25 @@ def test_fmus_run_without_the_repository_or_python_control(fmu_dir, tmp_path):
                            start_values={trim_load!r})
         ctrl = simulate_fmu(d + "/DepthController.fmu", stop_time=2.0, step_size=0.01, output_interval=0.1,
                             start_values={{"depth_ref": 1.0}})
-        print(max(fins["thrust"]) - min(fins["thrust"]), body["u"][-1], lin["u"][-1], ctrl["delta"][-1])
+        paper = simulate_fmu(d + "/PaperDivePlane.fmu", stop_time=2.0, step_size=0.01, output_interval=0.1,
+                             start_values={{"delta": 0.4}})
+        print(max(fins["thrust"]) - min(fins["thrust"]), body["u"][-1], lin["u"][-1], ctrl["delta"][-1],
+              paper["depth"][-1])
         """
     )
     out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, check=False)
     assert out.returncode == 0, out.stderr
-    ripple, u_body, u_lin, delta = map(float, out.stdout.split())
+    ripple, u_body, u_lin, delta, depth = map(float, out.stdout.split())
     trim = find_trim(P)
-    assert ripple == pytest.approx(0.6, rel=0.02)  # thrust p2p at δ = 1: 0.3 + 0.2 + 0.1 N
+    assert ripple == pytest.approx(0.6 * P.fins.thrust_scale, rel=0.02)  # thrust p2p at δ = 1: k_T (0.3 + 0.2 + 0.1) N
     # held at trim by the trim load (the mean fin load at the hover bias)
     assert u_body == pytest.approx(trim["u"], rel=1e-9) and u_lin == pytest.approx(trim["u"], rel=1e-12)
-    assert delta == 0.0  # 1 m too shallow: Kp·1 m saturates the command at its lower limit
+    assert delta == pytest.approx(hover_bias(P) - PAPER_LOOP["kp"] * 1.0, abs=1e-12)  # 1 m too shallow: less lift
+    # eq. 6.3 under δ held at 0.4 from the start (the lag's window before t = 0 takes the first value): the unit
+    # step response of the printed transfer function at its second sample, times u = δ0 - δ (python-control)
+    eq_6_3 = control.tf(PAPER_TF_GAIN * np.poly(PAPER_TF_ZEROS), np.poly(PAPER_TF_POLES), 1.0)
+    step = np.squeeze(control.step_response(eq_6_3, T=np.arange(3.0)).outputs)
+    assert depth == pytest.approx((hover_bias(P) - 0.4) * step[2], rel=1e-9)
 
 
 def test_fin_table_is_found_in_each_instances_own_resources(fmu_dir):
@@ -298,3 +374,34 @@ def test_fin_table_is_found_in_each_instances_own_resources(fmu_dir):
         fmu.freeInstance()
         shutil.rmtree(folder)
     assert thrusts[0] == thrusts[1] and thrusts[0] > 0
+
+
+def test_paper_dive_plane_closes_the_papers_loop_like_the_transfer_functions(fmu_dir):
+    """PaperDivePlane + DepthController (kq = 0: K_q is inside eq. 6.3), stepped by hand at 0.01 s: the depth at
+    the samples equals the unit step of the closed loop eq. 6.3 × PI × lag computed by python-control (tf
+    algebra, no time stepping), one sample later (the controller's first sample is at 1 s)."""
+    plant = Fmu(fmu_dir, "PaperDivePlane")
+    ctrl = Fmu(fmu_dir, "DepthController", kq=0.0)
+    ctrl.set("depth_ref", 1.0)
+    depths = []
+    for i in range(3000):
+        t = i * H
+        plant.fmu.doStep(t, H)
+        ctrl.set("depth", plant.get("depth")[0])
+        ctrl.fmu.doStep(t, H)
+        plant.set("delta", ctrl.get("delta")[0])
+        if (i + 1) % 100 == 0:
+            depths.append(plant.get("depth")[0])
+    loop = paper_loop(PAPER_LOOP["kp"], PAPER_LOOP["ki"], PAPER_LOOP["lag"])
+    y = np.squeeze(control.step_response(control.feedback(loop, 1), T=np.arange(30.0)).outputs)
+    assert np.allclose(depths[:29], y[:29], atol=1e-9)  # depths[k] is at t = k + 1 s
+    assert max(depths) == pytest.approx(1.1738, abs=1e-4)  # regression guard (next to the test above): 17.4 %
+    plant.close()
+    ctrl.close()
+
+
+def test_paper_dive_plane_refuses_steps_across_its_samples(fmu_dir):
+    plant = Fmu(fmu_dir, "PaperDivePlane")
+    plant.fmu.doStep(0.0, 0.6)
+    with pytest.raises(FMICallException):
+        plant.fmu.doStep(0.6, 0.6)  # crosses the sample at t = 1 s

@@ -12,17 +12,18 @@ import yaml
 from scipy.linalg import expm, logm
 from support import ROOT, SCENARIOS
 
-from biouuv.components.nrl.added_mass import added_mass_matrix
-from biouuv.components.nrl.fins import thrust_peak_to_peak
-from biouuv.components.nrl.parameters import NRLParameters
+from biouuv.components.nrl.depth_control import DepthControllerConfig
+from biouuv.components.nrl.fins import lift_peak_to_peak, thrust_peak_to_peak
+from biouuv.components.nrl.parameters import parameter_set
 from biouuv.components.nrl.reference import depth_step, simulate
 from biouuv.components.nrl.trim import linearise_dive_plane
+from biouuv.components.nrl.vehicle import VehicleModel
 from biouuv.cosim.engine import RunOptions, run_scenario
 from biouuv.cosim.recorder import read_results
 from biouuv.scenario import load_scenario
 
 warnings.filterwarnings("ignore", module="control")
-P = NRLParameters()
+P = parameter_set("identified")
 H = 0.01
 DIVE_OUTPUTS = ("x", "z", "theta", "u", "w", "q")
 
@@ -72,14 +73,23 @@ def test_open_loop_runs_match_simulate(fmu_dir, tmp_path):
             # ~(h/τ)⁵ with τ ≥ 1 s) against solve_ivp at rtol 1e-10 is left (measured ≤ 8.4e-11)
             assert max(err.values()) < 1e-8, err
         else:
-            # the body holds the sinusoidal fin load over each 0.01 s step (zero-order hold): a delay of
-            # h/2, so the speed ripple (amplitude ½ p2p_T / ((m + A11) ω)) is off by ω h/2 of itself:
-            # Δu ≈ p2p_T h / (4 (m + A11)) = 7.06e-4 m/s at δ = 1 (measured 7.14e-4; depth 3.6e-5 m,
-            # pitch 8.4e-5 rad)
-            m_surge = P.mass + added_mass_matrix(P)[0, 0]
-            estimate = float(thrust_peak_to_peak(delta, P.fins)) * H / (4.0 * m_surge)
-            assert err["u"] < 1.2 * estimate, (err, estimate)
-            assert err["z"] < 1e-4 and err["theta"] < 1e-4
+            # the body holds the sinusoidal fin load over each 0.01 s step (zero-order hold): a delay of h/2, so
+            # each velocity ripple (amplitude a/ω for the acceleration amplitude a = M⁻¹ ½ p2p of the loads) is
+            # off by ω h/2 of itself: Δν ≈ a h/2 (identified set at δ = 1: u 2.73e-3, w 2.0e-4 m/s, q 8.5e-4
+            # rad/s; measured 2.75e-3, 2.0e-4, 8.8e-4). Integrated from a start at rest the pitch error is at most
+            # twice the ripple's, 2 Δq/ω (measured 1.4e-4 rad)
+            half = 0.5 * np.array(
+                [
+                    thrust_peak_to_peak(delta, P.fins),
+                    -lift_peak_to_peak(delta, P.fins),
+                    P.fin_x * lift_peak_to_peak(delta, P.fins),
+                ]
+            )
+            a = np.abs(np.linalg.solve(VehicleModel(P).M3, half))
+            for k, o in enumerate(("u", "w", "q")):
+                assert err[o] < 1.2 * a[k] * H / 2, (o, err, a * H / 2)
+            omega = 2 * np.pi * P.fins.frequency
+            assert err["theta"] < 2.0 * 1.2 * a[2] * H / 2 / omega
 
 
 def _depth_step_spec(stop: float) -> dict:
@@ -100,22 +110,29 @@ def _depth_step_spec(stop: float) -> dict:
 
 def test_depth_step_scenario_matches_simulate(fmu_dir, tmp_path):
     """The shipped closed-loop scenario (fins in mean mode) against reference.depth_step, nonlinear and
-    linearised. The FMU's stroke averages are rectangle sums of the depth held over each 0.01 s step
-    (right end points under Gauss-Seidel, the body steps first); reference.py integrates exactly. The mean
-    differs by ≈ (h/2)|ż| ≤ 0.005 s × 0.025 m/s = 1.25e-4 m, which moves δ by ≈ Kp·1.25e-4 = 6e-4
-    per sample; measured over 50 s: δ 5.6e-4, depth 6.2e-5 m (nonlinear); the linear run's δ stays at its
-    0 limit from 1 s to 49 s, so the averages do not act and it agrees to 1e-10 m."""
-    res = _run(tmp_path, _depth_step_spec(50.0), "depth_step")
+    linearised, on the identified vehicle under the paper's controller (instant samples, the fins' actuation
+    lag). The master applies each new δ at the first communication point at or after the lag's end (0.17 s
+    into the stroke against 0.1655 s in reference.py, which splits the stroke there) and the body holds the fin
+    load of the start of each 0.01 s step: both shift every change of the lift by a few milliseconds, so the
+    depths differ by a fraction of a millimetre (measured over 50 s: 3.6e-4 m nonlinear, 4.0e-4 m linear;
+    pitch 2.8e-4 rad). The controller's δ then differs by what its law makes of that:
+    |Δδ| ≤ Kp |Δz| + K_q |Δq| at the samples (measured 1.7e-4 and 1.9e-4)."""
+    spec = _depth_step_spec(50.0)
+    spec["record"] += ["nl.q", "lin.q"]
+    res = _run(tmp_path, spec, "depth_step")
     t = res["time"]
+    config = DepthControllerConfig.for_vehicle(P)
     for plant, pre in (("dive", "nl"), ("linear", "lin")):
         ref = depth_step(P, plant=plant, t_final=50.0, rtol=1e-9)
         z = np.interp(ref["t"], t, res[f"{pre}.depth"])
-        assert np.max(np.abs(z - ref["z"])) < 5e-4
+        dz = np.max(np.abs(z - ref["z"]))
+        assert dz < 5e-4
         theta = np.interp(ref["t"], t, res[f"{pre}.theta"])
         assert np.max(np.abs(theta - ref["x"][:, 2])) < 5e-4
-        # the controller's samples: the same δ sequence (at the 0 limit from 1 s to 44 s nonlinear, 49 s linear)
+        dq = np.max(np.abs(np.interp(ref["t"], t, res[f"{pre}.q"]) - ref["x"][:, 5]))
+        # the controller's samples: the δ sequence its law makes of the (nearly) same depth and pitch rate
         delta = np.interp(ref["control_t"], t, res[f"{pre}_ctrl.delta"])
-        assert np.max(np.abs(delta - ref["control_delta"])) < 3e-3
+        assert np.max(np.abs(delta - ref["control_delta"])) <= config.kp * dz + config.kq * dq
 
 
 STATE_PARAMETERS = ("x0", "depth0", "theta0", "u0", "w0", "q0")
@@ -137,11 +154,11 @@ def test_linearisation_jacobians_agree_with_the_fmu_through_the_master(fmu_dir, 
     against the nonlinear VehicleBody FMU stepped by the master: one communication step h = 0.01 s from
     trim with each state and input perturbed by ±1e-4 gives the step map's Jacobians Φ = ∂x(h)/∂x(0) and
     Γ = ∂x(h)/∂u (held input); then A = log(Φ)/h and B = (∫₀ʰ e^{As} ds)⁻¹ Γ (exact for the linearised
-    flow, the body's RK4 step adds O((h|λ|)⁴) ≈ 1e-8). Entries above 1e-6 of the largest agree within 1 %
-    (measured at the default trim, w0 = 0.0081 m/s: A 2.7e-7, B_tau 1.4e-8, B_delta 2.5e-10, relative; the
-    w|w| cross-flow drag is not differentiable at w = 0, so at a trim with w0 = 0 — the fins at the CB —
-    the ±1e-4 difference sees its slope and A[w, w] differed by 0.05 %); B_delta through a PectoralFin
-    (mean mode) feeding the body, too. The trim itself: only x moves, at u0 cosθ0 + w0 sinθ0."""
+    flow, the body's RK4 step adds O((h|λ|)⁴) ≈ 1e-8). Entries above 1e-6 of the largest agree within 0.1 %: the
+    identified vehicle trims level at w0 = 0, where the w|w| cross-flow drag is not differentiable, so the ±1e-4
+    differences see its slope on one side each and A[w, w] differs most (measured 3.4e-4 relative; B_tau and
+    B_delta 2.1e-6); B_delta through a PectoralFin (mean mode) feeding the body, too. The trim itself: only x
+    moves, at u0 cosθ0 + w0 sinθ0."""
     lin = linearise_dive_plane(P)
     x0, tau0, d0 = lin["x0"], lin["tau0"], lin["delta0"]
     components: dict[str, dict] = {"base": _body(x0, tau0)}
@@ -192,10 +209,10 @@ def test_linearisation_jacobians_agree_with_the_fmu_through_the_master(fmu_dir, 
         threshold = 1e-6 * np.max(np.abs(tool))
         big = np.abs(tool) > threshold
         assert big.sum() >= 3
-        np.testing.assert_allclose(ours[big], tool[big], rtol=0.01)
+        np.testing.assert_allclose(ours[big], tool[big], rtol=1e-3)
         assert np.max(np.abs(ours - tool)[~big], initial=0.0) < threshold
-    # the trim is steady: only the north position moves, at u0 cosθ0 + w0 sinθ0 (the constant vector E;
-    # the default vehicle trims nose-up, θ0 = 2.87°, flying level at w0 = u0 tanθ0)
+    # the trim is steady: only the north position moves, at u0 cosθ0 + w0 sinθ0 (the constant vector E; the
+    # identified vehicle trims level, θ0 = w0 = 0)
     drift = (end("base") - x0) / H
     np.testing.assert_allclose(drift, lin["E"], atol=1e-12)
     u0, w0, th0 = lin["x0"][3], lin["x0"][4], lin["x0"][2]

@@ -1,22 +1,21 @@
 """Rigid body (paper eq. 3.1-3.3), restoring forces (REFERENCE B1) and kinematics of the NRL vehicle."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 from biouuv.components.nrl.hydrostatics import dive_plane_restoring, restoring_forces
 from biouuv.components.nrl.kinematics import dive_plane_kinematics, kinematics_matrix, rotation_body_to_ned
-from biouuv.components.nrl.parameters import NRLParameters
+from biouuv.components.nrl.parameters import parameter_set
 from biouuv.components.nrl.rigid_body import coriolis_from_mass, rigid_body_mass_matrix, skew
 
-P = dataclasses.replace(NRLParameters(), x_G=0.004)  # x_G ≠ 0 exercises every r_G term
+P = parameter_set("identified")  # r_M = (x_M, 0, z_M) with both nonzero exercises every term of eq. 3.3
 RNG = np.random.default_rng(7)
 
 
 def paper_eq_3_3(p, nu, nud):
-    """Left sides of the rigid-body equations with y_G = 0, I_xy = I_yz = 0 (paper eq. 3.3, Fossen)."""
-    m, xg, zg = p.mass, p.x_G, p.z_G
+    """Left sides of the rigid-body equations with y_G = 0, I_xy = I_yz = 0 (paper eq. 3.3, Fossen); the
+    rigid body's centre of mass is the moving body's r_M (solids and entrained water)."""
+    m, xg, zg = p.mass, p.r_M[0], p.r_M[2]
     I = p.inertia_origin
     Ix, Iy, Iz, Ixz = I[0, 0], I[1, 1], I[2, 2], -I[0, 2]
     u, v, w, pp, q, r = nu
@@ -44,13 +43,11 @@ def test_rigid_body_matrices_reproduce_paper_eq_3_3():
         assert np.allclose(lhs, paper_eq_3_3(P, nu, nud), rtol=1e-12, atol=1e-12)
 
 
-def test_rigid_body_mass_symmetric_pd_and_box_inertia():
+def test_rigid_body_mass_symmetric_pd_with_the_moving_body():
     M = rigid_body_mass_matrix(P)
     assert np.allclose(M, M.T) and np.all(np.linalg.eigvalsh(M) > 0)
-    L, W, H = P.hull.length, P.hull.width, P.hull.height
-    assert P.inertia_cg[1, 1] == pytest.approx(P.mass * (L**2 + H**2) / 12)
-    assert P.mass == pytest.approx(P.rho * L * W * H + 0.034, rel=1e-12)
-    assert P.net_weight == pytest.approx(0.333, abs=0.001)
+    assert M[0, 0] == P.mass == P.mass_properties.moving_mass
+    assert np.allclose(M[3:, 3:], P.inertia_origin)
 
 
 def test_coriolis_skew_no_work():
@@ -65,23 +62,29 @@ def test_coriolis_skew_no_work():
 
 
 def test_bottom_heavy_restoring_opposes_pitch_and_roll():
-    p = NRLParameters()  # x_G = 0, z_G = +10 mm
+    """G below B (the budget's lead on the bottom skin): the restoring moment about O is the weight at r_G and the
+    buoyancy at r_B, each its own arm: -(z_G W - z_B B) sinθ - (x_G W - x_B B) cosθ in pitch."""
+    W, B = P.weight, P.buoyancy
+    (xg, _, zg), (xb, _, zb) = P.r_G, P.r_B
+    level = -(xg * W - xb * B)  # the pitch load at θ = 0 (balanced by the fins' lift in hover)
     for angle in (0.05, 0.3, -0.2):
-        load_pitch = -restoring_forces(np.array([0, 0, 0, 0, angle, 0]), p)
-        load_roll = -restoring_forces(np.array([0, 0, 0, angle, 0, 0]), p)
-        assert np.sign(load_pitch[4]) == -np.sign(angle)
+        load_pitch = -restoring_forces(np.array([0, 0, 0, 0, angle, 0]), P)
+        load_roll = -restoring_forces(np.array([0, 0, 0, angle, 0, 0]), P)
+        assert np.sign(load_pitch[4] - level * np.cos(angle)) == -np.sign(angle)
         assert np.sign(load_roll[3]) == -np.sign(angle)
-        assert load_pitch[4] == pytest.approx(-p.z_G * p.weight * np.sin(angle), rel=1e-12)
+        expected = -(zg * W - zb * B) * np.sin(angle) - (xg * W - xb * B) * np.cos(angle)
+        assert load_pitch[4] == pytest.approx(expected, rel=1e-12)
         # Fossen's yaw row: pitch does not drive yaw (the paper's printed N_HS would, with z_G)
         assert load_pitch[5] == 0.0
 
 
-def test_restoring_net_weight_and_x_G_moment():
+def test_restoring_net_weight_and_moment_of_the_two_centres():
     g = restoring_forces(np.zeros(6), P)
     assert g[2] == pytest.approx(-(P.weight - P.buoyancy))  # load +(W - B): sinks
-    assert g[4] == pytest.approx(P.x_G * P.weight)  # nose-down load for CG ahead of the CB
+    assert g[4] == pytest.approx(P.r_G[0] * P.weight - P.r_B[0] * P.buoyancy)  # CG ahead of the CB: nose down
     th = 0.2
-    assert np.allclose(dive_plane_restoring(th, P), restoring_forces(np.array([0, 0, 0, 0, th, 0]), P)[[0, 2, 4]])
+    hydro = (P.weight, P.buoyancy, P.r_G, P.r_B)
+    assert np.allclose(dive_plane_restoring(th, *hydro), restoring_forces(np.array([0, 0, 0, 0, th, 0]), P)[[0, 2, 4]])
 
 
 def test_kinematics():

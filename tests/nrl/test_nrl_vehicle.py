@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from biouuv.components.nrl.parameters import NRLParameters
+from biouuv.components.nrl.hydrostatics import restoring_forces
+from biouuv.components.nrl.parameters import parameter_set
 from biouuv.components.nrl.vehicle import VehicleModel, embed_dive_plane
 
-P = NRLParameters()
+P = parameter_set("identified")
 RNG = np.random.default_rng(3)
 
 
@@ -71,7 +72,8 @@ def test_damping_dissipates_energy():
 def test_released_at_rest_sinks_with_net_weight():
     vm = VehicleModel(P)
     xd = vm.state_derivative(np.zeros(12), np.zeros(6))
-    load = np.array([0, 0, P.net_weight, 0, 0, 0])
+    load = -restoring_forces(np.zeros(6), P)  # W - B down, and the moment of G ahead of B
+    assert load[2] == pytest.approx(P.net_weight) and load[4] < 0
     assert np.allclose(xd[6:], np.linalg.solve(vm.M, load), rtol=1e-12)
     # downwards (z positive down), at about (W - B)/(m + A33): the added mass dominates the inertia
     assert xd[8] == pytest.approx(P.net_weight / vm.M[2, 2], rel=0.1) and xd[8] > 0

@@ -79,19 +79,36 @@ def test_perfect_feedforward_error_vanishes_with_the_step():
     assert np.abs(e_off).max() > 20 * np.abs(e2).max()
 
 
-@pytest.mark.parametrize(
-    ("kp", "expected"),
-    # REFERENCE A3: K_P = 1000 misses the 0.01 rad spec (≈ 0.017), K_P ≈ 2000 meets it (≈ 0.009);
-    # measured 0.0163 and 0.0091 rad at the caudal joint (steady state, 2 ms and 1 ms agree to 1e-5;
-    # here started on the reference without the ramp to keep the test short)
-    [(1000.0, 0.0163), (2000.0, 0.0091)],
-)
-def test_minus_25_percent_model_error_reference_a3(kp, expected):
+def _model_error_closed_form(kp: float, kd: float, factor: float, trajectory: ReferenceTrajectory) -> np.ndarray:
+    """Steady periodic tracking error of computed torque whose model is the plant × ``factor`` (masses,
+    inertias and ρ; the inverse dynamics ID(q, q̇, q̈) = M q̈ + n is linear in them). Plant M q̈ + n =
+    factor·(M (q̈_r + K_D ė + K_P e) + n) gives, per joint, ë + f K_D ė + f K_P e = (1 − f) M⁻¹ ID(q, q̇, q̈_r);
+    evaluated on the reference (q ≈ q_r, first order in e) the forcing is periodic and each harmonic passes
+    1/((jnω)² + f K_D jnω + f K_P). Returns e (n, 4) over one period."""
+    t, q, qd, qdd = trajectory.steady_period(512)
+    force = np.array(
+        [
+            (1 - factor) * np.linalg.solve(PLANT.mass_matrix(q[i]), PLANT.inverse_dynamics(q[i], qd[i], qdd[i], U))
+            for i in range(len(t))
+        ]
+    )
+    s = 1j * trajectory.omega * np.fft.rfftfreq(len(t), d=1.0 / len(t))
+    return np.fft.irfft(np.fft.rfft(force, axis=0) / (s * s + factor * kd * s + factor * kp)[:, None], len(t), axis=0)
+
+
+@pytest.mark.parametrize("kp", [1000.0, 2000.0])
+def test_minus_25_percent_model_error_against_its_closed_form(kp):
+    """The caudal error at −25 % model error, simulated, against the linear error dynamics it must obey (above):
+    within 5 %: the closed form neglects the change of M⁻¹ ID off the reference, first order in e/q_r (about 0.1
+    at the caudal joint; measured 4.1 % at K_P = 1000, 0.0166 against 0.0159 rad) and the 2 ms torque hold.
+    REFERENCE A3: K_P = 1000 misses the 0.01 rad spec (≈ 0.017 rad), K_P ≈ 2000 meets it (≈ 0.009 rad)."""
     kd = float(np.sqrt(LOOSE_LIMITS["v_max"] ** 2 / LOOSE_LIMITS["ed_max"] ** 2 + 2 * kp))
     steady = ReferenceTrajectory(ramp_time=0.0)
     res, e = _tracking_error(0.002, t_stop=1.6, model=PLANT.scaled(0.75), gains=(kp, kd), trajectory=steady)
     caudal = np.abs(e[res.t >= 0.6, 3]).max()
-    assert caudal == pytest.approx(expected, abs=0.0005)
+    closed = np.abs(_model_error_closed_form(kp, kd, 0.75, steady)[:, 3]).max()
+    assert caudal == pytest.approx(closed, rel=0.05)
+    assert (caudal > 0.01) if kp == 1000.0 else (caudal < 0.01)  # REFERENCE A3's verdicts on the 0.01 rad spec
 
 
 def test_step_disturbance_static_error_equals_closed_form():
@@ -104,7 +121,9 @@ def test_step_disturbance_static_error_equals_closed_form():
     q_end = res.q[-1]
     expected = -np.linalg.solve(PLANT.mass_matrix(q_end), dist.torques(res.t[-1], q_end)) / kp
     assert np.allclose(-q_end, expected, rtol=2e-3, atol=1e-6)
-    assert abs(q_end[3]) == pytest.approx(0.0225, abs=0.0005)  # REFERENCE A3 says ≈ 0.009: see report
+    # regression guard (the closed form above is the test): 0.0225 rad at the planform centroid, where REFERENCE A3
+    # estimates ≈ 0.009; the point of application decides (tools/tail_report.py tabulates it)
+    assert abs(q_end[3]) == pytest.approx(0.0225, abs=0.0005)
     # continuous (unheld) evaluation of the disturbance gives the same static error
     res_c = simulate_monolithic(1.0, 0.002, ctrl, PLANT, U, Z, Z, external=dist, hold_external=False)
     assert np.allclose(res_c.q[-1], q_end, atol=1e-6)
