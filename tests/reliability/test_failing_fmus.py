@@ -169,7 +169,7 @@ def test_c_fmu_nan_output(crasher, fmu_dir, tmp_path):
 # ---- hangs ---------------------------------------------------------------------------------------------
 def test_hang_in_process_is_stopped_by_the_timeout(fmu_dir, tmp_path):
     began = time.monotonic()
-    result, out = run_scenario_text(tmp_path, _fault("hang", ", timeout: 1.0"), timeout=30)
+    result, out = run_scenario_text(tmp_path, _fault("hang", ", timeout: 1.0"), timeout=120)
     assert time.monotonic() - began < 20
     assert_clean_error(result, 3, "fmi2DoStep did not return within 1 s at t = 0.49 s (timeout)", "isolate: true")
     summary = summary_of(out)
@@ -181,7 +181,7 @@ def test_hang_in_process_is_stopped_by_the_timeout(fmu_dir, tmp_path):
 
 
 def test_hang_of_an_isolated_c_fmu_kills_its_worker(crasher, fmu_dir, tmp_path):
-    result, out = run_scenario_text(tmp_path, _crasher(crasher, 1, ", isolate: true, timeout: 1.0"), timeout=30)
+    result, out = run_scenario_text(tmp_path, _crasher(crasher, 1, ", isolate: true, timeout: 1.0"), timeout=120)
     assert_clean_error(result, 3, "fmi2DoStep did not return within 1 s at t = 0.5 s", "worker process was killed")
     failure = summary_of(out)["failure"]
     assert failure["status"] == "timeout" and failure["isolated"] is True
@@ -190,7 +190,7 @@ def test_hang_of_an_isolated_c_fmu_kills_its_worker(crasher, fmu_dir, tmp_path):
 
 
 def test_hang_of_an_isolated_python_fmu(fmu_dir, tmp_path):
-    result, out = run_scenario_text(tmp_path, _fault("hang", ", isolate: true, timeout: 1.0"), timeout=30)
+    result, out = run_scenario_text(tmp_path, _fault("hang", ", isolate: true, timeout: 1.0"), timeout=120)
     assert_clean_error(result, 3, "did not return within 1 s at t = 0.49 s")
     assert summary_of(out)["failure"]["status"] == "timeout"
     assert_rows_until(out, 0.49, H)

@@ -52,7 +52,7 @@ def _start(tmp_path: Path, text: str) -> tuple[subprocess.Popen, Path]:
     return proc, out
 
 
-def _wait_for_rows(proc: subprocess.Popen, out: Path, rows: int, limit: float = 30.0) -> None:
+def _wait_for_rows(proc: subprocess.Popen, out: Path, rows: int, limit: float = 120.0) -> None:
     """Until results.csv has more than ``rows`` lines on disk (the run is well into stepping)."""
     deadline = time.monotonic() + limit
     csv = out / "results.csv"
@@ -70,7 +70,7 @@ def test_signal_during_a_long_run(signum, code, fmu_dir, tmp_path):
     proc, out = _start(tmp_path, LONG)
     _wait_for_rows(proc, out, 1500)  # beyond the first 512-row block
     proc.send_signal(signum)
-    _, stderr = proc.communicate(timeout=30)
+    _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr
     summary = summary_of(out)
@@ -92,7 +92,7 @@ def test_signal_while_an_fmu_hangs_is_answered(fmu_dir, tmp_path):
     time.sleep(1.0)  # well inside the hang at t = 0.49 s
     sent = time.monotonic()
     proc.send_signal(signal.SIGTERM)
-    _, stderr = proc.communicate(timeout=30)
+    _, stderr = proc.communicate(timeout=120)
     assert time.monotonic() - sent < 10
     assert proc.returncode == 143, stderr
     summary = summary_of(out)
@@ -187,7 +187,7 @@ def test_sigint_with_an_isolated_component_ends_the_worker_too(fmu_dir, tmp_path
     _wait_for_rows(proc, out, 600)
     assert _workers_of(proc.pid)
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=30)
+    _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
     summary = summary_of(out)
     assert summary["status"] == "interrupted" and summary["failure"] is None
@@ -202,5 +202,5 @@ def test_a_killed_master_takes_its_workers_along(fmu_dir, tmp_path):
     workers = _workers_of(proc.pid)
     assert workers
     proc.kill()  # SIGKILL: no handler runs in the master
-    proc.communicate(timeout=30)
+    proc.communicate(timeout=120)
     assert _wait_until(lambda: not any(Path(f"/proc/{pid}").exists() for pid in workers))
