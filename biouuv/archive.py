@@ -79,14 +79,19 @@ def _extract(zf: zipfile.ZipFile, archive: Path, target: Path) -> None:
             f"{archive}: refused: {declared / 1024**3:.1f} GiB uncompressed (limit "
             f"{MAX_TOTAL_BYTES / 1024**3:.0f} GiB) — a zip bomb or not an FMU"
         )
-    names: set[str] = set()
+    names: dict[str, tuple[bool, int, int]] = {}
     plan: list[tuple[zipfile.ZipInfo, Path]] = []
     for info in members:  # every member is checked before anything is written
         rel = _check_member(archive, info)
         key = info.filename.rstrip("/")
+        content = (info.is_dir(), info.file_size, info.CRC)
         if key in names:
-            raise ArchiveError(f"{archive}: refused: the member {info.filename!r} appears twice")
-        names.add(key)
+            if names[key] == content:  # the same folder or the same bytes twice (some zip writers do it)
+                continue
+            raise ArchiveError(
+                f"{archive}: refused: the member {info.filename!r} appears twice, with different content"
+            )
+        names[key] = content
         dest = target.joinpath(*rel.parts)
         if not dest.resolve().is_relative_to(target):
             raise ArchiveError(f"{archive}: refused member {info.filename!r}: escapes the target folder")

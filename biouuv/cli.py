@@ -113,11 +113,14 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from biouuv.cosim.engine import RunOptions, bind_scenario, run_bound
+    from biouuv.cosim.single import is_fmu_file, scenario_for_fmu
     from biouuv.scenario import load_scenario
     from biouuv.ssp import is_ssp, load_ssp, warn_stderr
 
     if is_ssp(args.scenario):  # an SSP archive: converted to a Scenario, run by the same engine
         scenario = load_ssp(Path(args.scenario), args.set, warn=warn_stderr, step=args.step, stop=args.stop_time)
+    elif is_fmu_file(args.scenario):  # one FMU alone, on its DefaultExperiment
+        scenario = scenario_for_fmu(Path(args.scenario), args.set, step=args.step, warn=warn_stderr)
     else:
         scenario = load_scenario(Path(args.scenario), args.set)
     options = RunOptions(
@@ -148,6 +151,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         value = "n/a" if check.value is None else f"{check.value:.4g}"
         info = "" if check.required else " (reported, not required)"
         _out(f"  {mark}  {check.name}: {check.metric} = {value} (limit {check.limit}){info}")
+    if summary.get("termination"):
+        _out(f"  terminated early: {summary['termination']['message']}")
     for warning in summary.get("warnings", [])[:10]:
         print(f"warning: {warning}", file=sys.stderr)
     if summary.get("error"):
@@ -179,8 +184,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--all", action="store_true", help="include local variables")
     p.set_defaults(func=_cmd_info)
 
-    p = sub.add_parser("run", help="run a scenario file")
-    p.add_argument("scenario")
+    p = sub.add_parser("run", help="run a scenario file, an SSP archive, or one FMU alone")
+    p.add_argument("scenario", help="a scenario (.yaml), an SSP (.ssp, .ssd) or an FMU (.fmu: run alone)")
     p.add_argument("--out", help="results folder (default: results/<scenario name>/)")
     p.add_argument("--fmu-dir", help="folder of named FMUs (default: the project's fmus/)")
     p.add_argument("--stop-time", type=float)

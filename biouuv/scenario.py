@@ -57,10 +57,11 @@ COMPONENT_KEYS = {
     "timeout": "number",
     "isolate": "bool",
     "retry_on_discard": "int",
+    "refresh_outputs": "bool",
     "description": "str",
 }
 MAX_RETRY_HALVINGS = 30
-CONNECTION_KEYS = {"from": "str", "to": "str"}
+CONNECTION_KEYS = {"from": "str", "to": "str", "factor": "number", "offset": "number", "convert_units": "bool"}
 EVENT_KEYS = {"time": "number", "set": "map", "bias": "map", "description": "str"}
 #: keys every check may have; each metric adds its own key (the limit) from :data:`biouuv.checks.METRICS`
 CHECK_KEYS = {
@@ -234,6 +235,7 @@ class ComponentSpec:
     timeout: float | None = None  # seconds per FMI call
     isolate: bool = False  # run in a worker process
     retry_on_discard: int | None = None  # halvings of a discarded step
+    refresh_outputs: bool | None = None  # outputs may be re-read after a set at a communication point
     description: str = ""
     key_lines: dict[str, int] = field(default_factory=dict)
 
@@ -243,6 +245,11 @@ class ConnectionSpec:
     source: SignalRef
     target: SignalRef
     line: int
+    #: a linear transformation (SSP's ssc:LinearTransformation): target = factor·u + offset, where u is the
+    #: source value converted to the target's unit (or the source value itself when not ``convert_units``)
+    factor: float = 1.0
+    offset: float = 0.0
+    convert_units: bool = True
 
     def __str__(self) -> str:
         return f"{self.source} -> {self.target}"
@@ -635,6 +642,7 @@ def _read_component_options(r: _Reader, spec: ComponentSpec, c: dict, cm: Locate
             raise r.fail("the timeout must be positive (seconds)", cm.key_lines["timeout"], f"{key}.timeout")
         spec.timeout = c["timeout"]
     spec.isolate = c.get("isolate", False)
+    spec.refresh_outputs = c.get("refresh_outputs")
     if "retry_on_discard" in c:
         n = c["retry_on_discard"]
         if not 1 <= n <= MAX_RETRY_HALVINGS:
@@ -647,11 +655,13 @@ def _read_component_options(r: _Reader, spec: ComponentSpec, c: dict, cm: Locate
 
 
 def _read_connections(r: _Reader, conn_list: LocatedList) -> list[ConnectionSpec]:
-    """``connections:``: ``a.x -> b.y`` or ``{from: a.x, to: b.y}``."""
+    """``connections:``: ``a.x -> b.y`` or ``{from: a.x, to: b.y}`` (with optional ``factor``, ``offset``,
+    ``convert_units``: a linear transformation, see :class:`ConnectionSpec`)."""
     connections: list[ConnectionSpec] = []
     for i, item in enumerate(conn_list):
         line = conn_list.item_lines[i]
         key = f"connections[{i}]"
+        transform: dict[str, Any] = {}
         if isinstance(item, str):
             m = _ARROW.match(item)
             if not m:
@@ -661,9 +671,12 @@ def _read_connections(r: _Reader, conn_list: LocatedList) -> list[ConnectionSpec
             r.expect_keys(item, CONNECTION_KEYS, key, ("from", "to"))
             src_text = r.typed(item, "from", "str", key)
             dst_text = r.typed(item, "to", "str", key)
+            transform = {k: r.typed(item, k, CONNECTION_KEYS[k], key) for k in CONNECTION_KEYS if k in item}
+            transform = {k: v for k, v in transform.items() if k not in ("from", "to")}
         else:
             raise r.fail(f"expected 'a.x -> b.y' or {{from: a.x, to: b.y}}, found {_describe(item)}", line, key)
-        connections.append(ConnectionSpec(r.signal(src_text, line, key), r.signal(dst_text, line, key), line))
+        src, dst = r.signal(src_text, line, key), r.signal(dst_text, line, key)
+        connections.append(ConnectionSpec(src, dst, line, **transform))
     return connections
 
 

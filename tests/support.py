@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -11,8 +12,9 @@ from types import ModuleType
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 FIXTURES = ROOT / "build" / "fixtures"
-#: FMUs and SSPs written by other tools, beside the project (test data; never copied into it)
-THIRDPARTY = ROOT.parent / "shared" / "thirdparty"
+#: FMUs and SSPs written by other tools, beside the project (test data; never copied into it);
+#: ``BIOUUV_THIRDPARTY`` points elsewhere (a worktree that does not lie beside ``shared/``)
+THIRDPARTY = Path(os.environ.get("BIOUUV_THIRDPARTY") or ROOT.parent / "shared" / "thirdparty")
 
 
 def load_tool(name: str) -> ModuleType:

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from biouuv import units
+from biouuv.cosim.fmu import RECORDABLE_TYPES
 from biouuv.cosim.graph import (
     Connection,
     Plan,
@@ -81,6 +82,8 @@ class BoundComponent:
     timeout: float | None = None
     isolate: bool = False
     retry_on_discard: int | None = None
+    #: its outputs may be re-read after its inputs are set at a communication point (see :func:`rereadable`)
+    refresh_outputs: bool = False
 
 
 @dataclass(frozen=True)
@@ -182,6 +185,10 @@ def bind_experiment(
 def bind(scenario: Scenario, descriptions: dict[str, FmuDescription], experiment: Experiment) -> BoundSystem:
     """Bind ``scenario`` to the model descriptions of its components (see the module docstring)."""
     warnings = list(experiment.warnings)
+    for name, desc in descriptions.items():
+        if (why := desc.unsupported()) is not None:
+            comp = scenario.components[name]
+            raise scenario.error(f"component '{name}': {why}", comp.line, f"components.{name}.fmu")
     components = {
         name: _bind_component(scenario, comp, descriptions[name], experiment.step, warnings)
         for name, comp in scenario.components.items()
@@ -190,6 +197,9 @@ def bind(scenario: Scenario, descriptions: dict[str, FmuDescription], experiment
         comp.values = _bind_values(scenario, scenario.components[name], comp.description)
     connections = resolve_connections(scenario, descriptions)
     plan = make_plan(descriptions, connections, experiment.algorithm, {n: c.rate for n, c in components.items()})
+    for name, comp in components.items():
+        plan.refresh[name] = rereadable(scenario.components[name], comp.description)
+        comp.refresh_outputs = plan.refresh[name][0]
     _require_input_values(scenario, components, connections)
     events = [_bind_event(scenario, descriptions, i) for i in range(len(scenario.events))]
     record = _record_list(scenario, descriptions)
@@ -225,6 +235,24 @@ def _bind_component(
     return BoundComponent(name, desc, max(1, k), {}, comp.timeout, comp.isolate, comp.retry_on_discard)
 
 
+def rereadable(comp: ComponentSpec, desc: FmuDescription) -> tuple[bool, str]:
+    """Whether the master may set this FMU's inputs at a communication point and read its outputs again
+    without a step (at events), and why — for ``--plan``.
+
+    FMI 2.0 co-simulation forbids ``fmi2Get*`` after ``fmi2Set*`` without ``fmi2DoStep`` outside
+    initialisation (§4.2.4), and FMI 3.0 Step Mode returns the outputs of the last step, so by default a
+    third-party FMU sees a change through its next step. Ours compute outputs on demand and say so (their
+    ``generationTool`` is biouuv); ``refresh_outputs: true`` on a component opts a third-party FMU known to
+    do the same in, ``refresh_outputs: false`` opts out."""
+    ours = desc.generation_tool.startswith("biouuv ")
+    if comp.refresh_outputs is not None:
+        said = "true" if comp.refresh_outputs else "false"
+        return comp.refresh_outputs, f"refresh_outputs: {said} (the scenario's choice)"
+    if ours:
+        return True, "a biouuv FMU (computes its outputs on demand)"
+    return False, "a third-party FMU (FMI: no get after set without a step; 'refresh_outputs: true' opts in)"
+
+
 def _require_retry_support(scenario: Scenario, comp: ComponentSpec, desc: FmuDescription) -> None:
     """``retry_on_discard`` needs FMU state and variable steps; say so before anything runs."""
     key = f"components.{comp.name}.retry_on_discard"
@@ -252,7 +280,16 @@ _ACCEPTS = {
     "Integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
     "Boolean": lambda v: isinstance(v, bool),
     "String": lambda v: isinstance(v, str),
+    "Binary": lambda v: isinstance(v, str) and _is_hex(v),  # hexadecimal text, as in FMI 3 start values
 }
+
+
+def _is_hex(text: str) -> bool:
+    try:
+        bytes.fromhex(text)
+    except ValueError:
+        return False
+    return True
 
 
 def coerce_value(scenario: Scenario, var: VariableInfo, value: Any, line: int | None, key: str) -> Any:
@@ -265,8 +302,9 @@ def coerce_value(scenario: Scenario, var: VariableInfo, value: Any, line: int | 
         raise scenario.error(f"{var.name} is a scalar; a list sets the elements of a vector 'name[i]'", line, key)
     accepts = _ACCEPTS.get(var.type)
     if accepts is None or not accepts(value):
+        what = " (a Binary value is hexadecimal text, e.g. '666f6f')" if var.type == "Binary" else ""
         raise scenario.error(
-            f"{var.name} is {var.fmi_type}; {value!r} ({type(value).__name__}) is not a valid value", line, key
+            f"{var.name} is {var.fmi_type}; {value!r} ({type(value).__name__}) is not a valid value{what}", line, key
         )
     if var.type == "Real":
         value = float(value)
@@ -407,23 +445,37 @@ def expand(text: str, descriptions: dict[str, FmuDescription]) -> list[tuple[str
 
 
 def _numeric(
-    scenario: Scenario, descriptions: dict[str, FmuDescription], text: str, line: int, key: str, what: str
+    scenario: Scenario,
+    descriptions: dict[str, FmuDescription],
+    text: str,
+    line: int,
+    key: str,
+    what: str,
+    types: tuple[str, ...] = NUMERIC_TYPES,
 ) -> VariableInfo:
-    """The variable ``text`` names, if it is a number (``what`` says who needs one)."""
+    """The variable ``text`` names, if it is a number — or of ``types`` — and can be read at every recorded
+    point (``what`` says who needs it)."""
     var = resolve_variable(scenario, descriptions, SignalRef(*text.split(".", 1)), line, key)
-    if var.type not in NUMERIC_TYPES:
+    if var.type not in types:
         raise scenario.error(f"{text} is {var.fmi_type}; {what}", line, key)
+    if var.causality == "independent":
+        raise scenario.error(
+            f"{text} is the independent variable, which FMI does not let a master read: the 'time' column records it",
+            line,
+            key,
+        )
     return var
 
 
 def _record_list(scenario: Scenario, descriptions: dict[str, FmuDescription]) -> list[str]:
-    """The scenario's ``record`` list expanded, or every numeric output when it has none."""
+    """The scenario's ``record`` list expanded, or every output when it has none (each read through its own
+    getter; strings and binaries are written quoted)."""
     if scenario.record is None:
         return [
             f"{name}.{var.name}"
             for name, desc in descriptions.items()
             for var in desc.variables.values()
-            if var.causality == "output" and var.type in NUMERIC_TYPES
+            if var.causality == "output" and var.type in RECORDABLE_TYPES
         ]
     names: list[str] = []
     for text in scenario.record:
@@ -431,7 +483,15 @@ def _record_list(scenario: Scenario, descriptions: dict[str, FmuDescription]) ->
         if not expanded:
             raise scenario.error(f"'{text}' matches no variable", scenario.record_line, "record")
         for _, full in expanded:
-            _numeric(scenario, descriptions, full, scenario.record_line, "record", "only numbers can be recorded")
+            _numeric(
+                scenario,
+                descriptions,
+                full,
+                scenario.record_line,
+                "record",
+                "it has no value to record",
+                RECORDABLE_TYPES,
+            )
             if full not in names:
                 names.append(full)
     return names

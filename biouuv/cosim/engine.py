@@ -46,7 +46,7 @@ from biouuv.cosim.guards import guarded_instance
 from biouuv.cosim.locate import default_fmu_dir, find_project_root, load_descriptions, resolve_fmu_paths
 from biouuv.cosim.manipulators import EventManipulator
 from biouuv.cosim.observers import ChecksObserver, ProgressObserver, ResultsObserver, StatusObserver
-from biouuv.cosim.recorder import CsvRecorder
+from biouuv.cosim.recorder import TEXT_TYPES, CsvRecorder
 from biouuv.cosim.summary import RetryLog, new_summary, package_versions, running_summary
 from biouuv.outputs import output_folder, write_json_atomic
 from biouuv.scenario import MAX_STEPS, Scenario
@@ -190,7 +190,7 @@ class Run:
             t_loop = time.perf_counter()
             execution.run()
             timing["step_s"] = time.perf_counter() - t_loop
-            return completed(execution.interrupted, execution.time)
+            return completed(execution.interrupted, execution.time, execution.termination)
         except RUN_FAILURES as exc:
             return outcome_of(exc, stage, execution.time, execution.interrupted, self.system)
         finally:
@@ -205,11 +205,12 @@ class Run:
         """The event manipulator and the observers of the run (after initialisation: they need the values)."""
         system, execution, options = self.system, self.execution, self.options
         exp, layout = system.experiment, execution.layout
-        recorder = self.recorder = CsvRecorder(self.out_dir / "results.csv", system.record)
+        texts = [i for i, text in enumerate(system.record) if system.variable(text)[1].type in TEXT_TYPES]
+        recorder = self.recorder = CsvRecorder(self.out_dir / "results.csv", system.record, text_columns=texts)
         execution.manipulators.append(
             EventManipulator(system, execution.nodes, execution.values, layout.slots, self.events_applied)
         )
-        slow = [(slot, execution.instances[name], var) for slot, name, var in layout.slow_records]
+        slow = [(col, slot, execution.instances[name], var) for col, slot, name, var in layout.slow_records]
         observers = execution.observers
         observers.append(
             ResultsObserver(recorder, execution.values, layout.record_slots, slow, exp.record_every, exp.n_steps)
@@ -239,11 +240,12 @@ class Run:
         checks = [check.result() for check in self.checks]
         summary["checks"] = [c.as_dict() for c in checks]
         status, exit_code = outcome.status, outcome.exit_code
-        if status == "ok" and any(c.required and not c.passed for c in checks):
+        if status in ("ok", "terminated") and any(c.required and not c.passed for c in checks):
             status, exit_code = "check_failed", EXIT_CHECK_FAILED
         summary["status"] = status
         summary["error"] = outcome.error
         summary["failure"] = outcome.failure
+        summary["termination"] = outcome.termination
         if outcome.failure is not None and outcome.failure.get("time") is None:
             outcome.failure["time"] = summary["time_reached"]
         self.retries.report(self.warnings)
@@ -257,10 +259,9 @@ class Run:
         try:
             from biouuv.plots import plot_results
 
-            unit_of = {text: self.system.variable(text)[1].unit or "" for text in self.system.record}
-            drawn = plot_results(
-                self.out_dir, self.system.record, self.system.plots, self.system.scenario.name, unit_of
-            )
+            numeric = [text for text in self.system.record if self.system.variable(text)[1].type not in TEXT_TYPES]
+            unit_of = {text: self.system.variable(text)[1].unit or "" for text in numeric}
+            drawn = plot_results(self.out_dir, numeric, self.system.plots, self.system.scenario.name, unit_of)
             summary["plots"] = [str(p) for p in drawn]
         except Exception as exc:
             self.warnings.append(f"plotting failed: {exc}")

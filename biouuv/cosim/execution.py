@@ -41,6 +41,8 @@ class Execution:
         self.observers: list[Observer] = []
         self.manipulators: list[Manipulator] = []
         self.steps_done = 0
+        #: what an FMU said when it asked to end the simulation (the run then ends where that step ended)
+        self.termination: str | None = None
         #: set (to the signal number) by a SIGINT/SIGTERM handler: the loop stops after the current step
         self.interrupted: int | None = None
 
@@ -64,8 +66,8 @@ class Execution:
             inst = self.instances[name]
             for var_name, value in comp.values.items():
                 inst.set_value(comp.description.variables[var_name], value)
-        for inst in self.instances.values():
-            inst.enter_initialization(exp.start, exp.stop)
+        for name, inst in self.instances.items():  # each FMU's own DefaultExperiment tolerance, as fmpy does
+            inst.enter_initialization(exp.start, exp.stop, system.components[name].description.default_tolerance)
         for node in self.algorithm.nodes:  # seed every output with what the FMU reports for its start values
             node.get_outputs(self.values)
         passes = self.algorithm.settle(self.values)
@@ -89,12 +91,16 @@ class Execution:
         if self.interrupted is not None:
             return
         for n in range(exp.n_steps):
-            step(n, start + n * h, values)
+            request = step(n, start + n * h, values)
             if solve is not None:
                 solve(values)
             if not finite():
                 self._stop_on_nonfinite(start + (n + 1) * h)
             done = self.steps_done = n + 1
+            if request is not None:  # an FMU asked to end here: the point is complete, record it and stop
+                self.termination = request
+                observe(done, start + done * h, last=True)
+                break
             if done >= next_act:
                 next_act = act(done, start + done * h)
             if done >= next_look:
@@ -119,12 +125,13 @@ class Execution:
             inst.terminate_and_free()
 
 
-def _call_due(parts: Sequence[Scheduled], steps: int, t: float) -> int:
-    """Call every part due after ``steps`` steps; returns the next step index any part is due."""
+def _call_due(parts: Sequence[Scheduled], steps: int, t: float, last: bool = False) -> int:
+    """Call every part due after ``steps`` steps (every part when this is the ``last`` point of a run that
+    ends early); returns the next step index any part is due."""
     upcoming = NEVER
     for part in parts:
         due = part.due
-        if due <= steps:
+        if due <= steps or (last and part.due < NEVER):
             due = part.due = part.at_point(steps, t)
         if due < upcoming:
             upcoming = due

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import contextlib
+import re
 import signal
 import sys
 import threading
@@ -55,10 +56,15 @@ class Outcome:
     exit_code: int
     error: str | None = None
     failure: dict | None = None
+    termination: dict | None = None  # an FMU asked to end the simulation: who, when, what it said
 
 
-def completed(interrupted: int | None, t: float) -> Outcome:
-    """The loop ran to the end, or stopped for a signal at ``t``."""
+def completed(interrupted: int | None, t: float, termination: str | None = None) -> Outcome:
+    """The loop ran to the end, stopped because an FMU asked it to (``termination``: what it said, from
+    :meth:`biouuv.cosim.fmu.FmuInstance.do_step`) at ``t``, or stopped for a signal at ``t``."""
+    if termination is not None:
+        named = re.match(r"component '([^']*)'", termination)
+        return Outcome("terminated", EXIT_OK, termination=terminated_record(named and named[1], t, termination))
     if interrupted is None:
         return Outcome("ok", EXIT_OK)
     name = signal.Signals(interrupted).name
@@ -105,6 +111,12 @@ def _initialisation_failure(exc: BaseException, interrupted: int | None) -> Outc
     if interrupted is not None and failure is None:
         return Outcome("interrupted", EXIT_SIGNAL[interrupted], error)
     return Outcome("error", EXIT_BAD_INPUT, error, failure)
+
+
+def terminated_record(component: str | None, t: float | None, message: str) -> dict:
+    """The summary's ``termination`` entry: the run ended early because an FMU asked it to (FMI 2
+    fmi2Terminated, FMI 3 terminateSimulation), which is not a failure."""
+    return {"component": component, "time": t, "message": message}
 
 
 def failure_record(exc: FmuCallError, phase: str) -> dict:

@@ -23,6 +23,9 @@ from biouuv.archive import ArchiveError, check_model_description_xml, safe_extra
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
 REAL_TYPES = ("Real", "Float64", "Float32")
+#: declared types the stepping loop moves in one vectorised C call (:class:`RealPort`); every other type
+#: goes through :meth:`FmuInstance.get_value`/:meth:`FmuInstance.set_value`
+FAST_TYPES = ("Real", "Float64")
 INTEGER_TYPES = (
     "Integer",
     "Enumeration",
@@ -35,6 +38,18 @@ INTEGER_TYPES = (
     "Int64",
     "UInt64",
 )
+#: the fmpy getter/setter suffix (``getFloat32``/``setFloat32``) of each declared type. FMI 2.0 §2.2.7:
+#: an Enumeration is read and written as an Integer; FMI 3.0 §2.4.7.6: as an Int64.
+ACCESSORS = {
+    2: {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean", "String": "String"},
+    3: {
+        **{name: name for name in ("Float32", "Float64", "Boolean", "String", "Binary")},
+        **{name: name for name in INTEGER_TYPES if name.startswith(("Int", "UInt"))},
+        "Enumeration": "Int64",
+    },
+}
+#: the folded types a value of which can be recorded (strings and hex-coded binaries are quoted in the CSV)
+RECORDABLE_TYPES = ("Real", "Integer", "Boolean", "String", "Binary")
 
 
 class FmuError(Exception):
@@ -74,7 +89,7 @@ class VariableInfo:
 
     name: str
     value_reference: int
-    type: str  # "Real", "Integer", "Boolean" or "String" (FMI 3 types folded onto these)
+    type: str  # "Real", "Integer", "Boolean", "String" or "Binary" (FMI 3 types folded onto these); "Clock"
     fmi_type: str  # the type as declared (e.g. "Float64")
     causality: str
     variability: str
@@ -86,10 +101,16 @@ class VariableInfo:
     max: float | None
     description: str
     dependencies: tuple[str, ...] | None = None  # for outputs; None = not declared (all inputs)
+    dimensions: int = 0  # FMI 3 array dimensions (0: a scalar)
 
     @property
     def is_tunable(self) -> bool:
         return self.causality == "parameter" and self.variability == "tunable"
+
+    @property
+    def is_fast(self) -> bool:
+        """Moved by the loop's vectorised Float64 ports (FMI 2 Real, FMI 3 Float64)."""
+        return self.fmi_type in FAST_TYPES
 
 
 def _fold_type(fmi_type: str) -> str:
@@ -97,9 +118,7 @@ def _fold_type(fmi_type: str) -> str:
         return "Real"
     if fmi_type in INTEGER_TYPES:
         return "Integer"
-    if fmi_type in ("Boolean", "String"):
-        return fmi_type
-    return fmi_type  # Binary, Clock: not connectable here
+    return fmi_type  # Boolean, String, Binary; Clock (refused by the master)
 
 
 def _parse_start(value: str | None, kind: str) -> Any:
@@ -111,6 +130,8 @@ def _parse_start(value: str | None, kind: str) -> Any:
         return int(value)
     if kind == "Boolean":
         return value in ("true", "1", True)
+    if kind == "Binary":
+        return value.strip().lower()  # hexadecimal (FMI 3.0 §2.4.7.5): kept as text, like every Binary value here
     return value
 
 
@@ -136,6 +157,8 @@ class FmuDescription:
     can_serialize_state: bool
     can_handle_variable_step: bool
     default_step: float | None
+    default_tolerance: float | None = None  # DefaultExperiment tolerance: given to the FMU at initialisation
+    generation_tool: str = ""
     _tmp: Any = field(default=None, repr=False)
 
     @classmethod
@@ -173,7 +196,8 @@ class FmuDescription:
         path = Path(path)
         model = read_model_description(str(Path(unzip_dir) / "modelDescription.xml"), validate=False)
         if model.coSimulation is None:
-            raise FmuError(f"{path}: not a co-simulation FMU (only model exchange is declared)")
+            declared = "scheduled execution" if getattr(model, "scheduledExecution", None) else "model exchange"
+            raise FmuError(f"{path}: not a co-simulation FMU (only {declared} is declared); biouuv runs co-simulation")
         try:
             fmi_major = int(str(model.fmiVersion).split(".")[0])
         except ValueError:
@@ -193,12 +217,13 @@ class FmuDescription:
                 causality=var.causality or "local",
                 variability=var.variability or ("continuous" if kind == "Real" else "discrete"),
                 initial=var.initial,
-                start=_parse_start(var.start, kind),
+                start=var.start if getattr(var, "dimensions", None) else _parse_start(var.start, kind),
                 unit=unit if kind == "Real" else None,
                 unit_base=_unit_base(unit, unit_table) if kind == "Real" else None,
                 min=_float_or_none(var.min),
                 max=_float_or_none(var.max),
                 description=var.description or "",
+                dimensions=len(getattr(var, "dimensions", None) or ()),
             )
         for unknown in model.outputs:
             if unknown.variable is None or unknown.variable.name not in variables:
@@ -220,14 +245,50 @@ class FmuDescription:
             can_serialize_state=bool(cs.canSerializeFMUstate),
             can_handle_variable_step=bool(getattr(cs, "canHandleVariableCommunicationStepSize", True)),
             default_step=_float_or_none(experiment.stepSize) if experiment is not None else None,
+            default_tolerance=_float_or_none(experiment.tolerance) if experiment is not None else None,
+            generation_tool=model.generationTool or "",
             _tmp=tmp,
         )
+
+    def unsupported(self) -> str | None:
+        """Why the master cannot run this FMU (None: it can): no binary for this platform, FMI 3 arrays or
+        clocks. ``biouuv info`` and ``validate`` still read such an FMU; binding refuses it."""
+        binary = binary_path(self.unzip_dir, self.fmi_major, self.model_identifier)
+        if not binary.is_file():
+            found = sorted(p.name for p in (self.unzip_dir / "binaries").glob("*") if p.is_dir())
+            return (
+                f"{self.path.name} has no co-simulation binary for this platform ({binary.parent.name}: "
+                f"binaries/{binary.parent.name}/{binary.name} is missing; it has {', '.join(found) or 'no binaries'})"
+            )
+        arrays = [v.name for v in self.variables.values() if v.dimensions]
+        if arrays:
+            return (
+                f"{self.path.name} has FMI 3 array variables ({', '.join(arrays[:6])}"
+                f"{', ...' if len(arrays) > 6 else ''}), which biouuv does not support (scalar variables only)"
+            )
+        clocks = [v.name for v in self.variables.values() if v.type == "Clock"]
+        if clocks:
+            return (
+                f"{self.path.name} has clocks ({', '.join(clocks[:6])}), which biouuv does not support "
+                "(clocked co-simulation and scheduled execution)"
+            )
+        return None
 
     def close(self) -> None:
         """Remove the extracted files."""
         if self._tmp is not None:
             self._tmp.cleanup()
             self._tmp = None
+
+
+def binary_path(unzip_dir: Path, fmi_major: int, model_identifier: str) -> Path:
+    """Where the FMU's shared library for this platform lies (FMI 2.0 §2.4 ``linux64``, FMI 3.0 §2.5
+    ``x86_64-linux``; fmpy names both)."""
+    from fmpy import platform as fmi2_platform
+    from fmpy import platform_tuple, sharedLibraryExtension
+
+    folder = fmi2_platform if fmi_major == 2 else platform_tuple
+    return Path(unzip_dir) / "binaries" / folder / f"{model_identifier}{sharedLibraryExtension}"
 
 
 def _unit_base(unit: str | None, table: dict) -> tuple[tuple[int, ...], float, float] | None:
@@ -396,67 +457,105 @@ class FmuInstance:
     def exit_initialization(self) -> None:
         self._guard("ExitInitializationMode", self.fmu.exitInitializationMode)
 
-    def do_step(self, t: float, h: float) -> None:
-        """fmi2DoStep / fmi3DoStep; raises :class:`FmuCallError` unless OK/Warning."""
+    def do_step(self, t: float, h: float) -> str | None:
+        """fmi2DoStep / fmi3DoStep; raises :class:`FmuCallError` unless OK/Warning.
+
+        A request to end the simulation from a step that reached t + h is not a failure: the method
+        returns what the FMU said (FMI 3 ``terminateSimulation``; FMI 2 fmi2Discard with ``fmi2Terminated``
+        true and ``fmi2LastSuccessfulTime`` = t + h), else None. A step that stopped short stays a failure
+        even with the request (a discard, which ``retry_on_discard`` may retry): pythonfmu reports
+        ``fmi2Terminated`` for every exception in a Python FMU, which must not end a run as a success."""
         raw = self._raw_do_step
         if raw is not None:  # FMI 2.0: the C function directly, without fmpy's per-call wrapper
             status = raw(self._component, t, h, 1)
             if status > 1:
                 self.time = t
+                if status == 2:
+                    return self._fmi2_discard(t, h)
                 raise self.call_error("fmi2DoStep", status)
             self.time = t + h
-            return
+            return None
         try:
             if self.description.fmi_major == 2:
                 self.fmu.doStep(t, h)
             else:
                 _, terminate, early, last = self.fmu.doStep(t, h)
+                reached = not early or math.isclose(last, t + h, rel_tol=0, abs_tol=1e-12 * max(1.0, abs(t + h)))
                 if terminate:
-                    raise FmuCallError(self.name, "fmi3DoStep", "terminateSimulation", t, self.log[-20:])
-                if early and not math.isclose(last, t + h, rel_tol=0, abs_tol=1e-12):
+                    return self._terminated("fmi3DoStep", "returned terminateSimulation = true", t, h, reached, last)
+                if not reached:
                     raise FmuCallError(self.name, "fmi3DoStep", f"early return at {last}", t, self.log[-20:])
         except FMICallException as exc:
             self.time = t
             raise self.call_error("doStep", exc.status) from exc
         self.time = t + h
+        return None
+
+    def _fmi2_discard(self, t: float, h: float) -> str | None:
+        """fmi2Discard from fmi2DoStep: a termination request (FMI 2.0 §4.2.3: fmi2GetBooleanStatus
+        (fmi2Terminated)) or a step not completed."""
+        from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+        try:
+            terminated = self.fmu.getBooleanStatus(fmi2Terminated)
+        except Exception:  # the status functions are optional in practice: no answer is no request
+            terminated = False
+        if terminated:
+            try:
+                last = self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+            except Exception:
+                last = t
+            if math.isclose(last, t + h, rel_tol=0, abs_tol=1e-12 * max(1.0, abs(t + h))):
+                said = "returned fmi2Discard with fmi2Terminated = true"
+                return self._terminated("fmi2DoStep", said, t, h, True, last)
+            self.note(f"[master] fmi2Terminated is true, but the step ended at {last:.9g} s, short of {t + h:.9g} s")
+        raise self.call_error("fmi2DoStep", 2)
+
+    def _terminated(self, function: str, said: str, t: float, h: float, reached: bool, last: float) -> str:
+        if not reached:
+            self.time = t
+            message = (
+                f"component '{self.name}': {function} {said} at t = {last:.9g} s, short of the communication "
+                f"point {t + h:.9g} s: the step was not completed"
+            )
+            raise FmuCallError(self.name, function, "terminated", t, self.log[-20:], message=message)
+        self.time = t + h
+        return f"component '{self.name}' asked to end the simulation: {function} {said} at t = {t + h:.9g} s"
 
     def real_port(self, value_references: Sequence[int], setter: bool) -> RealPort:
         return RealPort(self, value_references, setter)
 
+    def _accessor(self, var: VariableInfo, what: str) -> str:
+        suffix = ACCESSORS[self.description.fmi_major].get(var.fmi_type)
+        if suffix is None:
+            raise FmuError(f"{self.name}.{var.name}: type {var.fmi_type} cannot be {what}")
+        return suffix
+
     def set_value(self, var: VariableInfo, value: Any) -> None:
-        """Set one variable of any type (used at initialisation and for events, not in the loop)."""
-        vr = [var.value_reference]
-        fmu = self.fmu
-        v3 = self.description.fmi_major == 3
+        """Set one variable of any type through its own setter (used at initialisation, for events and for
+        the connections that are not Float64, not in the Float64 ports). A Binary value is hexadecimal text."""
+        suffix = self._accessor(var, "set")
         if var.type == "Real":
-            fn = fmu.setFloat64 if v3 else fmu.setReal
-            self._guard("setReal", fn, vr, [float(value)])
+            value = float(value)
         elif var.type == "Integer":
-            fn = (fmu.setInt32 if var.fmi_type in ("Int32", "Enumeration") else fmu.setInt64) if v3 else fmu.setInteger
-            self._guard("setInteger", fn, vr, [int(value)])
+            value = int(value)
         elif var.type == "Boolean":
-            self._guard("setBoolean", fmu.setBoolean, vr, [bool(value)])
-        elif var.type == "String":
-            self._guard("setString", fmu.setString, vr, [str(value)])
+            value = bool(value)
+        elif var.type == "Binary":
+            value = bytes.fromhex(value) if isinstance(value, str) else bytes(value)
         else:
-            raise FmuError(f"{self.name}.{var.name}: type {var.fmi_type} cannot be set")
+            value = str(value)
+        self._guard(f"set{suffix}", getattr(self.fmu, f"set{suffix}"), [var.value_reference], [value])
 
     def get_value(self, var: VariableInfo) -> Any:
-        """Get one variable of any type."""
-        vr = [var.value_reference]
-        fmu = self.fmu
-        v3 = self.description.fmi_major == 3
-        if var.type == "Real":
-            return self._guard("getReal", fmu.getFloat64 if v3 else fmu.getReal, vr)[0]
-        if var.type == "Integer":
-            fn = (fmu.getInt32 if var.fmi_type in ("Int32", "Enumeration") else fmu.getInt64) if v3 else fmu.getInteger
-            return self._guard("getInteger", fn, vr)[0]
+        """Get one variable of any type through its own getter (a Binary value as hexadecimal text)."""
+        suffix = self._accessor(var, "read")
+        value = self._guard(f"get{suffix}", getattr(self.fmu, f"get{suffix}"), [var.value_reference])[0]
         if var.type == "Boolean":
-            return bool(self._guard("getBoolean", fmu.getBoolean, vr)[0])
-        if var.type == "String":
-            value = self._guard("getString", fmu.getString, vr)[0]
-            return value.decode("utf-8") if isinstance(value, bytes) else value
-        raise FmuError(f"{self.name}.{var.name}: type {var.fmi_type} cannot be read")
+            return bool(value)
+        if isinstance(value, bytes):
+            return value.hex() if var.type == "Binary" else value.decode("utf-8", "replace")
+        return value
 
     # ---- state ---------------------------------------------------------------------------------------
     def get_state(self) -> Any:

@@ -65,6 +65,8 @@ class Plan:
     steps: dict[str, int]  # instance → communication step as a multiple of the base step
     cycles_broken: list[list[str]] = field(default_factory=list)
     iterates_loops: bool = True  # the algorithm re-solves real loops at every communication point
+    #: instance → whether and why its outputs are re-read after an event changes its inputs (filled by binding)
+    refresh: dict[str, tuple[bool, str]] = field(default_factory=dict)
 
     def describe(self, base_step: float) -> str:
         """Human-readable coupling plan (``biouuv run --plan``)."""
@@ -80,8 +82,17 @@ class Plan:
         for conn in self.connections:
             text = str(conn)
             conv = f"  [unit {conn.source.unit} → {conn.target.unit}, ×{conn.factor:g}]" if conn.converts else ""
+            if conn.converts and conn.offset != 0.0:
+                conv = f"  [y = {conn.factor:g}·x + {conn.offset:g}]"
             mark = "  ONE-STEP DELAY" if text in self.delayed else ""
             lines.append(f"  {text}: {self.timing[text]}{conv}{mark}")
+        if self.refresh:
+            lines.append("at events (a change reaches the FMUs behind the changed one through feedthrough):")
+            for name in self.order:
+                if name in self.refresh:
+                    again, why = self.refresh[name]
+                    what = "outputs re-read at once" if again else "sees the change through its next step"
+                    lines.append(f"  {name}: {what} — {why}")
         if self.loops:
             how = (
                 "iterated to tolerance at every communication point"
@@ -189,7 +200,7 @@ def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescripti
             raise scenario.error(
                 f"the target {spec.target} is not an input but {_a(dst.causality)}{hint}", spec.line, key
             )
-        if src.type != dst.type:
+        if src.type != dst.type or ("Enumeration" in (src.fmi_type, dst.fmi_type) and src.fmi_type != dst.fmi_type):
             raise scenario.error(
                 f"type mismatch: {spec.source} is {src.fmi_type}, {spec.target} is {dst.fmi_type}",
                 spec.line,
@@ -197,7 +208,7 @@ def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescripti
             )
         if spec.source.instance == spec.target.instance and _feeds_through(src, dst.name):
             pass  # a self-loop through feedthrough is an algebraic loop; reported by the plan
-        conversion = unit_conversion(src, dst) if src.type == "Real" else (1.0, 0.0)
+        conversion = unit_conversion(src, dst) if src.type == "Real" and spec.convert_units else (1.0, 0.0)
         if conversion is None:
             raise scenario.error(
                 f"unit mismatch: {spec.source} is in '{src.unit}', {spec.target} is in '{dst.unit}' "
@@ -213,8 +224,14 @@ def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescripti
                 spec.line,
                 key,
             )
+        transformed = (spec.factor, spec.offset) != (1.0, 0.0)
+        if transformed and src.type != "Real":
+            raise scenario.error(
+                f"a factor or offset needs Real variables; {spec.source} is {src.fmi_type}", spec.line, key
+            )
         fed[target_key] = spec
-        resolved.append(Connection(spec.source.instance, src, spec.target.instance, dst, *conversion, spec.line))
+        factor, offset = spec.factor * conversion[0], spec.factor * conversion[1] + spec.offset
+        resolved.append(Connection(spec.source.instance, src, spec.target.instance, dst, factor, offset, spec.line))
     return resolved
 
 

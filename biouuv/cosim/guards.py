@@ -199,11 +199,11 @@ class WatchedInstance:
     def exit_initialization(self) -> None:
         self._timed(f"{self._fmi}ExitInitializationMode", self.inner.exit_initialization)
 
-    def do_step(self, t: float, h: float) -> None:
+    def do_step(self, t: float, h: float) -> str | None:
         wd = self.watchdog
         wd.arm(self, f"{self._fmi}DoStep", t, self.timeout)
         try:
-            self.inner.do_step(t, h)
+            return self.inner.do_step(t, h)
         finally:
             wd.disarm()
 
@@ -263,13 +263,12 @@ class DiscardRetry:
     def __getattr__(self, name: str) -> Any:
         return getattr(self.inner, name)
 
-    def do_step(self, t: float, h: float) -> None:
+    def do_step(self, t: float, h: float) -> str | None:
         inner = self.inner
         state = inner.get_state()
         try:
             try:
-                inner.do_step(t, h)
-                return
+                return inner.do_step(t, h)
             except FmuCallError as exc:
                 if exc.status != "discard" or inner.dead:
                     raise
@@ -277,7 +276,7 @@ class DiscardRetry:
             inner.set_state(state)
             progress = _Progress(t)
             try:
-                self._cover(t, h, 1, progress)
+                request = self._cover(t, h, 1, progress)
             except _RetriesExhaustedError as gave_up:
                 raise FmuCallError(
                     inner.name,
@@ -300,22 +299,27 @@ class DiscardRetry:
                     },
                 ) from gave_up.error
             self.record(RetryRecord(inner.name, t, h, progress.depth, progress.substeps))
+            return request
         finally:
             if not inner.dead:
                 inner.free_state(state)
 
-    def _cover(self, t0: float, span: float, depth: int, progress: _Progress) -> None:
+    def _cover(self, t0: float, span: float, depth: int, progress: _Progress) -> str | None:
         """Cover [t0, t0 + span] by two sub-steps of span/2 (the instance is at t0), halving again where
-        a sub-step is discarded, down to ``depth`` = ``halvings``."""
+        a sub-step is discarded, down to ``depth`` = ``halvings``. Returns a termination request of the
+        last sub-step; one before it ends the run at the macro step's start."""
         inner = self.inner
         half = span / 2
         progress.depth = max(progress.depth, depth)
+        request = None
         for k in (0, 1):
             ts = t0 + k * half
+            if request is not None:
+                raise FmuCallError(inner.name, "doStep", "terminated", progress.time, inner.log[-20:], message=request)
             saved = inner.get_state()
             try:
                 try:
-                    inner.do_step(ts, half)
+                    request = inner.do_step(ts, half)
                     progress.substeps += 1
                     continue
                 except FmuCallError as exc:
@@ -324,10 +328,11 @@ class DiscardRetry:
                     if depth >= self.halvings:
                         raise _RetriesExhaustedError(ts, half, exc) from exc
                 inner.set_state(saved)
-                self._cover(ts, half, depth + 1, progress)
+                request = self._cover(ts, half, depth + 1, progress)
             finally:
                 if not inner.dead:
                     inner.free_state(saved)
+        return request
 
 
 @dataclass

@@ -1,10 +1,11 @@
 """The stepping loop's data: one flat list of values, each FMU's slices of it, and its ports.
 
-The loop state is a flat list ``values`` holding every signal a run needs — first the Real outputs that are
-connected or recorded (so one finiteness test covers them all), then the connected Real inputs, then the
-recorded signals that are neither (parameters, unconnected inputs, non-Real outputs). Each FMU's outputs
-and connected inputs are contiguous, so a get or set of all of them is one :class:`~biouuv.cosim.fmu.RealPort`
-call and one list slice: no per-step allocation or dictionary lookup.
+The loop state is a flat list ``values`` holding every signal a run needs — first the Float64 outputs that
+are connected or recorded (so one finiteness test covers them all), then the connected Float64 inputs, then
+the recorded signals that are neither (parameters, locals, unconnected inputs, outputs of other types: read
+through their own getter at each recorded point). Connections of other types are :class:`SlowLink` objects.
+Each FMU's outputs and connected inputs are contiguous, so a get or set of all of them is one
+:class:`~biouuv.cosim.fmu.RealPort` call and one list slice: no per-step allocation or dictionary lookup.
 
 :func:`lay_out` computes the slots from a bound system (plain data, no FMU needed); :func:`build_nodes`
 gives each instance its :class:`Node` — ports, feeds and slices — once the instances exist.
@@ -38,11 +39,26 @@ class InputFeed:
 
 @dataclass
 class SlowLink:
-    """A non-Real connection (Integer, Boolean, String): get and set one value per step."""
+    """A connection that is not Float64 (Float32, the integers, Enumeration, Boolean, String, Binary): the
+    value is got and set through the variables' own getter and setter at every step. A Real (Float32) value
+    is converted like an :class:`InputFeed` (factor, offset, an event's bias); ``override`` is a ``set``
+    event's constant."""
 
     source: Node
     source_var: VariableInfo
     target_var: VariableInfo
+    factor: float = 1.0
+    offset: float = 0.0
+    bias: float = 0.0
+    override: Any = None
+
+    def value(self) -> Any:
+        if self.override is not None:
+            return self.override
+        value = self.source.instance.get_value(self.source_var)
+        if self.target_var.type == "Real":
+            return value * self.factor + self.offset + self.bias
+        return value
 
 
 @dataclass
@@ -85,11 +101,15 @@ class Node:
             values[self.in_start : self.in_stop] = vals
             self.in_port.set(vals)
         for link in self.slow_inputs:
-            self.instance.set_value(link.target_var, link.source.instance.get_value(link.source_var))
+            self.instance.set_value(link.target_var, link.value())
 
     def get_outputs(self, values: list[float]) -> None:
         if self.out_port is not None:
             values[self.out_start : self.out_stop] = self.out_port.get()
+
+    def slow_link(self, input_name: str) -> SlowLink | None:
+        """The non-Float64 connection feeding ``input_name``, if there is one."""
+        return next((link for link in self.slow_inputs if link.target_var.name == input_name), None)
 
 
 def nonfinite_output(node: Node, values: list[float]) -> str | None:
@@ -127,9 +147,11 @@ class Layout:
     n_outputs: int  # outputs occupy values[:n_outputs]
     outputs: dict[str, list[VariableInfo]]  # instance → its Real outputs in slots (contiguous)
     real_inputs: dict[str, list[Connection]]  # instance → its connected Real inputs (contiguous)
-    other_inputs: dict[str, list[Connection]]  # instance → its non-Real connections (get/set per step)
+    other_inputs: dict[str, list[Connection]]  # instance → its connections that are not Float64 (get/set)
     record_slots: list[int]  # the recorded columns, in order
-    slow_records: list[tuple[int, str, VariableInfo]]  # recorded non-Real outputs: (slot, instance, variable)
+    #: recorded variables the ports do not read — outputs that are not Float64, parameters, locals,
+    #: unconnected inputs: (column, slot, instance, variable), read through their own getter when recorded
+    slow_records: list[tuple[int, int, str, VariableInfo]]
 
 
 def lay_out(system: BoundSystem) -> Layout:
@@ -140,11 +162,7 @@ def lay_out(system: BoundSystem) -> Layout:
     for name, desc in descriptions.items():
         sources = {c.source.name for c in system.connections if c.source_instance == name}
         for var in desc.variables.values():
-            if (
-                var.causality == "output"
-                and var.type == "Real"
-                and (var.name in sources or f"{name}.{var.name}" in recorded)
-            ):
+            if var.causality == "output" and var.is_fast and (var.name in sources or f"{name}.{var.name}" in recorded):
                 outputs[name].append(var)
     slots: dict[str, int] = {}
     initial: list[float] = []
@@ -156,21 +174,19 @@ def lay_out(system: BoundSystem) -> Layout:
     real_inputs: dict[str, list[Connection]] = {name: [] for name in descriptions}
     other_inputs: dict[str, list[Connection]] = {name: [] for name in descriptions}
     for conn in system.connections:
-        (real_inputs if conn.target.type == "Real" else other_inputs)[conn.target_instance].append(conn)
+        fast = conn.target.is_fast and conn.source.is_fast
+        (real_inputs if fast else other_inputs)[conn.target_instance].append(conn)
     for name in descriptions:
         for conn in real_inputs[name]:
             slots[f"{name}.{conn.target.name}"] = len(initial)
             initial.append(math.nan)
-    for text in system.record:  # recorded signals that are neither outputs nor connected inputs
+    slow_records = []
+    for column, text in enumerate(system.record):  # what the ports do not read: read when recorded
         if text not in slots:
             instance, var = system.variable(text)
             slots[text] = len(initial)
-            initial.append(math.nan if var.causality == "output" else float(system.initial_value(instance, var)))
-    slow_records = []
-    for text in system.record:
-        instance, var = system.variable(text)
-        if var.type != "Real" and var.causality == "output":
-            slow_records.append((slots[text], instance, var))
+            initial.append(math.nan)
+            slow_records.append((column, slots[text], instance, var))
     return Layout(
         slots=slots,
         initial=initial,
@@ -211,5 +227,6 @@ def build_nodes(system: BoundSystem, layout: Layout, instances: Mapping[str, Any
         nodes[name] = node
     for name, conns in layout.other_inputs.items():
         for conn in conns:
-            nodes[name].slow_inputs.append(SlowLink(nodes[conn.source_instance], conn.source, conn.target))
+            link = SlowLink(nodes[conn.source_instance], conn.source, conn.target, conn.factor, conn.offset)
+            nodes[name].slow_inputs.append(link)
     return nodes

@@ -8,8 +8,8 @@ t is recorded at t.
 at or after their time. On a connected Real input an event overrides the connection (``set``: a constant
 from then on) or adds to it (``bias``); on anything else (an unconnected input, a tunable parameter) it sets
 the variable. Then it refreshes the touched FMUs, in the plan's order: inputs set, outputs read, so the new
-values are in effect from t on — recorded at t and seen by every FMU stepping from t. (Only the touched FMUs
-are refreshed; a feedthrough chain behind them sees the change at the next step.)
+values are in effect from t on — recorded at t and seen by every FMU stepping from t — and so do the FMUs
+behind them through feedthrough, as far as their outputs may be re-read (``_refresh``).
 """
 
 from __future__ import annotations
@@ -42,7 +42,10 @@ class EventManipulator(Manipulator):
         self.slots = slots
         self.applied = applied
         self.pending: list[BoundEvent] = list(system.events)  # in time order
-        self.order = [nodes[name] for name in system.plan.order]
+        self.order, self.downstream = refresh_graph(system, nodes)
+        self.rereadable = {name: comp.refresh_outputs for name, comp in system.components.items()}
+        #: instances feeding a connection that is not Float64 (its change cannot be seen in ``values``)
+        self.slow_sources = {link.source.name for node in nodes.values() for link in node.slow_inputs}
         self.current: dict[tuple[str, str], Any] = {}  # values set on variables without a connection
         exp = system.experiment
         self._start, self._h = exp.start, exp.step
@@ -56,24 +59,49 @@ class EventManipulator(Manipulator):
         pending = self.pending
         while pending and reached(pending[0].time, self._start, steps, self._h):
             touched |= self._apply(pending.pop(0), t)
-        for node in self.order:
-            if node.name in touched:
-                node.set_inputs(self.values)
-                node.get_outputs(self.values)
+        self._refresh(touched)
         return self._due_step(pending[0].time) if pending else NEVER
+
+    def _refresh(self, dirty: set[str]) -> None:
+        """Refresh the changed FMUs and, through feedthrough, every FMU behind them whose outputs may be
+        re-read (:func:`biouuv.cosim.binding.rereadable`): inputs set, outputs read, in the feedthrough
+        graph's order, again while anything changes (a false FMU-level cycle; at most one pass per FMU), so
+        the result does not depend on the order of the components. An FMU that may not be re-read sees the
+        change through its next step."""
+        values = self.values
+        for _ in range(len(self.order) + 1):
+            if not dirty:
+                return
+            changed: set[str] = set()
+            for node in self.order:
+                if node.name not in dirty or not self.rereadable[node.name]:
+                    continue
+                dirty.discard(node.name)
+                before = values[node.out_start : node.out_stop]
+                node.set_inputs(values)
+                node.get_outputs(values)
+                if values[node.out_start : node.out_stop] != before or node.name in self.slow_sources:
+                    changed |= self.downstream[node.name]
+            dirty = changed
 
     def _apply(self, event: BoundEvent, t: float) -> set[str]:
         """Apply ``event`` at communication point ``t``; returns the instances it touched."""
         for target in event.targets:
             ref, var, value = target.ref, target.variable, target.value
             node = self.nodes[ref.instance]
-            if var.name in node.in_names:  # a connected Real input: override or bias the connection
+            link = node.slow_link(var.name)
+            if var.name in node.in_names:  # a connected Float64 input: override or bias the connection
                 feed = node.feeds[node.in_names.index(var.name)]
                 if event.action == "set":
                     feed.override = float(value)
                 else:
                     feed.bias += float(value)
                 node.rebuild_feed()
+            elif link is not None:  # a connected input of another type: the same, through its own setter
+                if event.action == "set":
+                    link.override = value
+                else:
+                    link.bias += float(value)
             else:
                 key = (ref.instance, var.name)
                 current = self.current.get(key, self.system.initial_value(ref.instance, var))
@@ -81,12 +109,28 @@ class EventManipulator(Manipulator):
                 node.instance.set_value(var, new)
                 self.current[key] = new
                 slot = self.slots.get(str(ref))
-                if slot is not None:
+                if slot is not None and isinstance(new, (int, float)):
                     self.values[slot] = float(new)
             self.applied.append(
                 {"time": t, "scheduled": event.time, "action": event.action, "target": str(ref), "value": value}
             )
         return {target.ref.instance for target in event.targets}
+
+
+def refresh_graph(system: BoundSystem, nodes: dict[str, Node]) -> tuple[list[Node], dict[str, set[str]]]:
+    """The nodes in the order of the feedthrough graph (:func:`biouuv.cosim.graph.stepping_order`: whatever
+    the algorithm's stepping order), and for each instance the instances with an output that depends on an
+    input it feeds."""
+    from biouuv.cosim.graph import feedthrough_inputs, stepping_order
+
+    feedthrough = {name: feedthrough_inputs(desc) for name, desc in system.descriptions.items()}
+    order, _ = stepping_order(list(system.components), system.connections, feedthrough)
+    downstream: dict[str, set[str]] = {name: set() for name in system.components}
+    for conn in system.connections:
+        inputs = feedthrough[conn.target_instance]
+        if inputs is None or conn.target.name in inputs:
+            downstream[conn.source_instance].add(conn.target_instance)
+    return [nodes[name] for name in order], downstream
 
 
 def reached(time: float, start: float, steps: int, h: float) -> bool:

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from biouuv.checks import Metric, start_check
-from biouuv.cosim.recorder import CsvRecorder
+from biouuv.cosim.recorder import TEXT_TYPES, CsvRecorder
 
 #: "never again", as the next step index due
 NEVER = 1 << 62
@@ -60,13 +60,16 @@ class ResultsObserver(Observer):
         recorder: CsvRecorder,
         values: list[float],
         slots: Sequence[int],
-        slow: Sequence[tuple[int, Any, Any]],
+        slow: Sequence[tuple[int, int, Any, Any]],
         every: int,
         n_steps: int,
     ):
         self.recorder = recorder
         self.values = values
-        self.slow = list(slow)  # (slot, instance, variable): non-Real outputs, read only when recorded
+        # (column, slot, instance, variable): what the ports do not read (layout.slow_records), read when
+        # recorded; strings and binaries go to the recorder's text columns, numbers into ``values``
+        self.slow = [(slot, instance, var) for _, slot, instance, var in slow if var.type not in TEXT_TYPES]
+        self.texts = [(column, instance, var) for column, _, instance, var in slow if var.type in TEXT_TYPES]
         self.every = every
         self.n_steps = n_steps
         # the row in one C call (itemgetter returns a scalar for one slot: numpy broadcasts it into the row)
@@ -77,7 +80,8 @@ class ResultsObserver(Observer):
         if self.slow:
             for slot, instance, var in self.slow:
                 values[slot] = float(instance.get_value(var))
-        self.recorder.append(t, self.row(values))
+        texts = {column: instance.get_value(var) for column, instance, var in self.texts} if self.texts else None
+        self.recorder.append(t, self.row(values), texts)
         due = (steps // self.every + 1) * self.every
         if due <= self.n_steps:
             return due

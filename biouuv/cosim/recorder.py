@@ -22,14 +22,19 @@ from pathlib import Path
 import numpy as np
 
 BlockListener = Callable[[np.ndarray, np.ndarray], None]  # (times, block[rows, columns])
+#: the (folded) FMI types recorded as text: quoted in the CSV, NaN in the numeric blocks the checks see
+TEXT_TYPES = ("String", "Binary")
 
 
 class CsvRecorder:
-    """``time`` plus one column per recorded signal, streamed to ``path``."""
+    """``time`` plus one column per recorded signal, streamed to ``path``; ``text_columns`` (indices into
+    ``columns``) hold strings, written quoted (RFC 4180, as the csv module writes them)."""
 
-    def __init__(self, path: Path, columns: Sequence[str], block_rows: int = 512):
+    def __init__(self, path: Path, columns: Sequence[str], block_rows: int = 512, text_columns: Sequence[int] = ()):
         self.path = Path(path)
         self.columns = list(columns)
+        self.text_columns = list(text_columns)
+        self._texts: list[dict[int, str] | None] = [None] * block_rows
         self.block = np.empty((block_rows, len(self.columns)))
         self.times = np.empty(block_rows)
         self.rows = 0
@@ -48,11 +53,13 @@ class CsvRecorder:
         self._file.write(header.getvalue())
         self._file.flush()
 
-    def append(self, t: float, row: Sequence[float]) -> None:
-        """Buffer one row (``row`` in column order)."""
+    def append(self, t: float, row: Sequence[float], texts: dict[int, str] | None = None) -> None:
+        """Buffer one row (``row`` in column order; ``texts``: the text columns' values by column)."""
         i = self.rows
         self.times[i] = t
         self.block[i] = row
+        if self.text_columns:
+            self._texts[i] = texts
         self.rows = i + 1
         self.last_time = t
         if self.rows == len(self.times):
@@ -66,15 +73,30 @@ class CsvRecorder:
                 return
             times, block = self.times[:n], self.block[:n]
             self._feed_listeners(times, block, final=False)
-            text = "".join(
-                repr(float(t)) + "," + ",".join(map(repr, r)) + "\n" if len(r) else repr(float(t)) + "\n"
-                for t, r in zip(times.tolist(), block.tolist(), strict=True)
-            )
+            if self.text_columns:
+                text = self._format_with_texts(times.tolist(), block.tolist())
+            else:
+                text = "".join(
+                    repr(float(t)) + "," + ",".join(map(repr, r)) + "\n" if len(r) else repr(float(t)) + "\n"
+                    for t, r in zip(times.tolist(), block.tolist(), strict=True)
+                )
             self._file.write(text)
             self._file.flush()
             self.rows_written += n
             self.last_written = float(times[-1])
             self.rows = 0
+
+    def _format_with_texts(self, times: list[float], rows: list[list[float]]) -> str:
+        """Rows with text columns: numbers as ``repr``, texts quoted by the csv module."""
+        lines = []
+        for i, (t, row) in enumerate(zip(times, rows, strict=True)):
+            cells = [repr(float(t)), *map(repr, row)]
+            texts = self._texts[i] or {}
+            for column in self.text_columns:
+                value = texts.get(column)
+                cells[column + 1] = "" if value is None else _quoted(str(value))
+            lines.append(",".join(cells) + "\n")
+        return "".join(lines)
 
     def _feed_listeners(self, times: np.ndarray, block: np.ndarray, final: bool) -> None:
         """Give the listeners the rows in chunks of exactly ``block_rows`` (and the remainder at the end),
@@ -108,14 +130,30 @@ class CsvRecorder:
             self._file.close()
 
 
+def _quoted(text: str) -> str:
+    """``text`` as one quoted CSV field (RFC 4180: inner quotes doubled)."""
+    return '"' + text.replace('"', '""') + '"'
+
+
 def read_results(path: Path, columns: Sequence[str] | None = None) -> dict[str, np.ndarray]:
-    """Read ``results.csv`` back: {"time": array, column: array, ...} (only ``columns`` if given)."""
+    """Read ``results.csv`` back: {"time": array, column: array, ...} (only ``columns`` if given); a text
+    column (strings, binaries) comes back as an array of ``str``."""
     with open(path, encoding="utf-8", newline="") as fh:
-        header = next(csv.reader(fh))
-    wanted = header if columns is None else ["time", *columns]
-    missing = [c for c in wanted if c not in header]
-    if missing:
-        raise KeyError(f"{path}: no column(s) {missing}")
-    usecols = [header.index(c) for c in wanted]
-    data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=usecols, ndmin=2)
-    return {name: data[:, i] for i, name in enumerate(wanted)}
+        reader = csv.reader(fh)
+        header = next(reader)
+        wanted = header if columns is None else ["time", *columns]
+        missing = [c for c in wanted if c not in header]
+        if missing:
+            raise KeyError(f"{path}: no column(s) {missing}")
+        usecols = [header.index(c) for c in wanted]
+        cells: list[list[str]] = [[] for _ in usecols]
+        for row in reader:
+            for j, i in enumerate(usecols):
+                cells[j].append(row[i])
+    result = {}
+    for name, column in zip(wanted, cells, strict=True):
+        try:
+            result[name] = np.array(column, dtype=float)
+        except ValueError:
+            result[name] = np.array(column, dtype=str)
+    return result

@@ -28,6 +28,7 @@ def new_summary(system: BoundSystem, events: list[dict], warnings: list[str], re
         "status": "error",
         "error": None,
         "failure": None,
+        "termination": None,
         "algorithm": exp.algorithm,
         "start": exp.start,
         "stop": exp.stop,

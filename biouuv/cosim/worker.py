@@ -279,11 +279,12 @@ class IsolatedInstance:
         self._epoch += 1
         self._request(["exit_init"], f"{self._fmi}ExitInitializationMode")
 
-    def do_step(self, t: float, h: float) -> None:
+    def do_step(self, t: float, h: float) -> str | None:
         self._epoch += 1
         self.time = t
-        self._request(["step", t, h], f"{self._fmi}DoStep")
+        request = self._request(["step", t, h], f"{self._fmi}DoStep")
         self.time = t + h
+        return request
 
     def real_port(self, value_references: Sequence[int], setter: bool) -> ProxyPort:
         index = self._request(["port", list(value_references), setter], "creating a port")
@@ -406,8 +407,8 @@ class _Server:
         if name == "pget":
             return self.ports[op[1]].get(), None
         if name == "step":
-            inst.do_step(op[1], op[2])
-            return None, [port.get() for port in self.getters]
+            request = inst.do_step(op[1], op[2])
+            return request, [port.get() for port in self.getters]
         if name == "instantiate":
             inst.instantiate()
         elif name == "enter":

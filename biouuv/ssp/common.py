@@ -29,7 +29,12 @@ PARAMETER_SET_TYPE = "application/x-ssp-parameter-set"
 # libcosim parses with boost::property_tree, which matches prefixed names literally: keep these prefixes.
 NSMAP = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "osp": OSP}
 IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-COMPONENT_EXTRAS = ("timeout", "isolate", "retry_on_discard")  # kept in the org.biouuv.component annotation
+COMPONENT_EXTRAS = (
+    "timeout",
+    "isolate",
+    "retry_on_discard",
+    "refresh_outputs",
+)  # kept in the org.biouuv.component annotation
 
 Warn = Callable[[str], None]
 

@@ -254,7 +254,7 @@ class _SspReader:
                 if not typed:
                     continue
                 kind = local_name(typed[0])
-                if kind != var.type:
+                if not connector_matches(kind, var):
                     raise SspError(f"{at} is declared {kind} but the FMU variable is {var.fmi_type}")
                 unit = typed[0].get("unit")
                 converts = kind == "Real" and unit and var.unit and unit != var.unit
@@ -267,8 +267,9 @@ class _SspReader:
     # ---- parameters ---------------------------------------------------------------------------------------
     def read_parameters(self) -> None:
         """Parameter bindings on the system (``component.variable`` names) and on components: ``.ssv`` files
-        and inline parameter values, with a ``prefix`` and units."""
-        for owner, el in [(None, self.system), *self.elements.items()]:
+        and inline parameter values, with a ``prefix`` and units. SSP 1.0 §5.3.4: a binding on an enclosing
+        element takes precedence over one on the element inside it, so the system's are applied last."""
+        for owner, el in [*self.elements.items(), (None, self.system)]:
             for b in el.iterfind(f"{q(SSD, 'ParameterBindings')}/{q(SSD, 'ParameterBinding')}"):
                 at = f"{self.label}: line {b.sourceline}"
                 if b.get("type", PARAMETER_SET_TYPE) != PARAMETER_SET_TYPE:
@@ -360,44 +361,38 @@ class _SspReader:
                 raise SspError(f"{at}: the connection names no variable {missing}")
             if src.causality == "input" and dst.causality != "input":  # start/end do not imply direction
                 src_i, dst_i, src, dst = dst_i, src_i, dst, src
-            self._check_transformation(con, at, f"{s_el}.{s_con} -> {e_el}.{e_con}", (src_i, src), (dst_i, dst))
-            self.connections.append({"from": f"{src_i}.{src.name}", "to": f"{dst_i}.{dst.name}"})
+            transform = self._transformation(con, at, (src_i, src), (dst_i, dst))
+            self.connections.append({"from": f"{src_i}.{src.name}", "to": f"{dst_i}.{dst.name}", **transform})
             self.where.connections.append(con.sourceline)
 
-    def _check_transformation(
-        self, con: etree._Element, at: str, text: str, source: tuple[str, Any], target: tuple[str, Any]
-    ) -> None:
+    def _transformation(
+        self, con: etree._Element, at: str, source: tuple[str, Any], target: tuple[str, Any]
+    ) -> dict[str, Any]:
+        """The connection's ``ssc:LinearTransformation`` (SSP 1.0 §5.3.3: factor and offset; unless
+        ``suppressUnitConversion``, applied to the value converted to the target's unit, as our export writes
+        it) as the scenario's ``factor``/``offset``/``convert_units``; other transformations are refused."""
         from biouuv.cosim.graph import unit_conversion
 
         (src_i, src), (dst_i, dst) = source, target
         transforms = [c for c in con if isinstance(c.tag, str) and namespace(c) == SSC]
         suppress = con.get("suppressUnitConversion", "false") in ("true", "1")
-        ours = unit_conversion(src, dst) if src.type == "Real" else (1.0, 0.0)
-        if ours is None:
+        if not suppress and src.type == "Real" and unit_conversion(src, dst) is None:
             raise SspError(
                 f"{at}: {src_i}.{src.name} is in '{src.unit}', {dst_i}.{dst.name} in '{dst.unit}': "
                 "the units measure different quantities"
             )
+        result: dict[str, Any] = {"convert_units": False} if suppress else {}
         if transforms:
             t = transforms[0]
             if local_name(t) != "LinearTransformation":
                 raise SspError(
-                    f"{at}: connection transformation <{local_name(t)}> is not supported (only linear "
-                    "transformations equal to the unit conversion)"
+                    f"{at}: connection transformation <{local_name(t)}> is not supported (linear transformations are)"
                 )
-            wanted = (xml_float(t, "factor", self.label, 1.0), xml_float(t, "offset", self.label, 0.0))
-            total = wanted if suppress else (wanted[0] * ours[0], wanted[0] * ours[1] + wanted[1])
-            if not _close(total, ours):
-                raise SspError(
-                    f"{at}: the connection {text} asks for the transformation "
-                    f"y = {total[0]:g}·x + {total[1]:g}, but biouuv converts '{src.unit}' to '{dst.unit}' as "
-                    f"y = {ours[0]:g}·x + {ours[1]:g}: unit conversion defined in the SSD is not supported"
-                )
-        elif suppress and not _close(ours, (1.0, 0.0)):
-            raise SspError(
-                f"{at}: suppressUnitConversion='true' between '{src.unit}' and '{dst.unit}': biouuv "
-                "always converts connected units — not supported"
-            )
+            if src.type != "Real":
+                raise SspError(f"{at}: a linear transformation on a {src.fmi_type} connection is not supported")
+            result["factor"] = xml_float(t, "factor", self.label, 1.0)
+            result["offset"] = xml_float(t, "offset", self.label, 0.0)
+        return result
 
     # ---- experiment -------------------------------------------------------------------------------------
     def read_experiment(self, step: float | None, stop: float | None) -> None:
@@ -570,10 +565,15 @@ def _parameter_set(el: etree._Element, where: str) -> list[tuple[str, str, Any, 
     return result
 
 
-def _close(a: tuple[float, float], b: tuple[float, float]) -> bool:
-    return math.isclose(a[0], b[0], rel_tol=1e-12, abs_tol=1e-15) and math.isclose(
-        a[1], b[1], rel_tol=1e-12, abs_tol=1e-12
-    )
+def connector_matches(kind: str, var: Any) -> bool:
+    """An ``ssc:`` connector type (SSP 1.0 §5.2.4: Real, Integer, Boolean, String, Enumeration, Binary; the
+    FMI 3 names Float64, Int32, … that SSP 2.0 adds) fits the FMU variable: by its declared type, not the
+    folded one, so that an Enumeration connector fits an Enumeration variable (and no plain integer)."""
+    if kind == "Enumeration" or var.fmi_type == "Enumeration":
+        return kind == var.fmi_type
+    if kind in ("Real", "Integer"):
+        return var.type == kind
+    return kind == var.fmi_type or (kind in ("Boolean", "String", "Binary") and var.type == kind)
 
 
 def _ssd_unit_factor(unit: str, var: Any, units_by_name: dict[str, Any]) -> tuple[float, float] | None:

@@ -257,11 +257,6 @@ UNSUPPORTED = {
         'endElement="controller" endConnector="y"><ssc:BooleanMappingTransformation/></ssd:Connection>',
         "connection transformation <BooleanMappingTransformation> is not supported",
     ),
-    "SSD unit conversion": (
-        'endElement="controller" endConnector="y"/>',
-        'endElement="controller" endConnector="y"><ssc:LinearTransformation factor="1000"/></ssd:Connection>',
-        "unit conversion defined in the SSD is not supported",
-    ),
     "connector unit": (
         '<ssd:Connector name="y" kind="input"><ssc:Real unit="m"/>',
         '<ssd:Connector name="y" kind="input"><ssc:Real unit="mm"/>',

@@ -65,6 +65,8 @@ class Description:
     name: str
     variables: dict[str, VariableInfo]
     default_step: float | None = None
+    default_tolerance: float | None = None
+    generation_tool: str = "biouuv (synthetic: outputs computed on demand)"
     can_handle_variable_step: bool = True
     can_get_set_state: bool = True
     fmi_major: int = 2
@@ -77,6 +79,9 @@ class Description:
     @classmethod
     def of(cls, name: str, *variables: VariableInfo, **options: Any) -> Description:
         return cls(name, {v.name: v for v in variables}, **options)
+
+    def unsupported(self) -> str | None:
+        return None
 
     def close(self) -> None:
         pass

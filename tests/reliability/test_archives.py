@@ -128,7 +128,7 @@ CASES = {
     "bomb_declared_size": "GiB uncompressed",
     "bomb_ratio": "looks like a zip bomb",
     "lying_size": "damaged or unsupported zip archive",
-    "duplicate_member": "'modelDescription.xml' appears twice",
+    "duplicate_member": "'modelDescription.xml' appears twice, with different content",
     "xxe": "the XML declares a DTD or entities",
     "billion_laughs": "the XML declares a DTD or entities",
     "utf16_doctype": "not UTF-8",

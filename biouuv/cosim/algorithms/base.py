@@ -86,8 +86,10 @@ class Algorithm:
         #: the nodes re-solved at every communication point (empty: nothing to do)
         self.loop_nodes = [node for node in self.nodes if node.name in in_loops] if self.iterates_loops else []
 
-    def step(self, n: int, t: float, values: list[float]) -> None:
-        """Take base step ``n`` from ``t`` to ``t + h``: set inputs, step, read outputs."""
+    def step(self, n: int, t: float, values: list[float]) -> str | None:
+        """Take base step ``n`` from ``t`` to ``t + h``: set inputs, step, read outputs. Returns the first
+        termination request an FMU's step returned (:meth:`biouuv.cosim.fmu.FmuInstance.do_step`), if any:
+        the run then ends at t + h."""
         raise NotImplementedError
 
     def settle(self, values: list[float]) -> int:

@@ -30,20 +30,26 @@ class GaussSeidel(Algorithm):
         late = has_feedthrough(conn.source) and _stale_feedthrough(conn, context)
         return "value at the start of the step: the source steps later", late
 
-    def step(self, n: int, t: float, values: list[float]) -> None:
+    def step(self, n: int, t: float, values: list[float]) -> str | None:
         h = self.h
+        request = None
         for node in self.nodes:
             k = node.rate
             if k == 1:
                 node.set_inputs(values)
-                node.instance.do_step(t, h)
+                said = node.instance.do_step(t, h)
                 node.get_outputs(values)
+                if said is not None:
+                    request = request or said
                 continue
             if n % k == 0:
                 node.set_inputs(values)
-                node.instance.do_step(t, k * h)
+                said = node.instance.do_step(t, k * h)
+                if said is not None:
+                    request = request or said
             if (n + 1) % k == 0:
                 node.get_outputs(values)
+        return request
 
 
 def _stale_feedthrough(conn: Connection, context: PlanContext) -> bool:

@@ -31,14 +31,14 @@ class Jacobi(Algorithm):
             return text + "; the source output feeds through, so it reflects inputs one step old", True
         return text, False
 
-    def step(self, n: int, t: float, values: list[float]) -> None:
+    def step(self, n: int, t: float, values: list[float]) -> str | None:
         h = self.h
         nodes = self.nodes
         starting = [node for node in nodes if node.rate == 1 or n % node.rate == 0]
         for node in starting:
             node.set_inputs(values)
-        for node in starting:
-            node.instance.do_step(t, node.rate * h)
+        requests = [node.instance.do_step(t, node.rate * h) for node in starting]
         for node in nodes:
             if node.rate == 1 or (n + 1) % node.rate == 0:
                 node.get_outputs(values)
+        return next((r for r in requests if r is not None), None)

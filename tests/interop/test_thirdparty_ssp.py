@@ -1,0 +1,119 @@
+"""SSP files written by OMSimulator (../shared/thirdparty/ssp) read and run by ``biouuv run FILE.ssp``, their
+results checked by hand: linear transformations on connections, parameter precedence (SSP 1.0 §5.3.4),
+``ssc:Enumeration`` connectors. Where a test needs a value the archive does not set, it writes a modified
+copy into its temporary folder (the third-party files themselves are never changed or copied into the
+project)."""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from biouuv.cli import main
+from biouuv.cosim.recorder import read_results
+
+pytestmark = pytest.mark.thirdparty
+
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+
+
+def _run(capsys, *args: str) -> tuple[int, str, str]:
+    code = main(["run", *args, "--no-plot", "--no-progress"])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _with_ssd(source: Path, target: Path, edit) -> Path:
+    """A copy of the SSP archive ``source`` with its SystemStructure.ssd passed through ``edit``."""
+    with zipfile.ZipFile(source) as src, zipfile.ZipFile(target, "w") as dst:
+        for info in src.infolist():
+            data = src.read(info)
+            if info.filename == "SystemStructure.ssd":
+                data = edit(data.decode()).encode()
+            dst.writestr(info, data)
+    return target
+
+
+def _inline(values: dict[str, float]) -> str:
+    params = "".join(f'<ssv:Parameter name="{n}"><ssv:Real value="{v}"/></ssv:Parameter>' for n, v in values.items())
+    return (
+        f'<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet xmlns:ssv="{SSV}" '
+        f'version="1.0" name="p"><ssv:Parameters>{params}</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues>'
+        "</ssd:ParameterBinding></ssd:ParameterBindings>"
+    )
+
+
+def test_linear_transformation_as_written(thirdparty, tmp_path, capsys):
+    """Gain1.y → Add1.u1 through y = 2·x + 3, nothing else set: Gain1.u = 0, so Add1.y = k1·3 = 3. The SSP
+    names no step: the FMUs' smallest default step (0.002 s) is used, with a warning that says so; the
+    stop comes from its DefaultExperiment (1 s)."""
+    code, _, err = _run(capsys, str(thirdparty / "ssp" / "LinearTransformation.ssp"), "--out", str(tmp_path))
+    assert code == 0, err
+    assert "the SSP names no step size: using 0.002 s, the smallest default step of its FMUs" in err
+    data = read_results(tmp_path / "results.csv")
+    assert data["time"][-1] == pytest.approx(1.0) and len(data["time"]) == 501
+    np.testing.assert_array_equal(data["Add1.y"], 3.0)
+
+
+def test_linear_transformation_and_parameter_precedence(thirdparty, tmp_path, capsys):
+    """With bindings added: on Gain1 u = 2 and k = 1.5, on the system Gain1.k = 4 and Add1.k1 = 0.5. SSP 1.0
+    §5.3.4 gives the system's binding precedence, so k = 4: Gain1.y = 4·2 = 8, Add1.u1 = 2·8 + 3 = 19,
+    Add1.y = 0.5·19 + 1·0 = 9.5 (before: the component's k = 1.5 won, and the transformation was refused)."""
+
+    def edit(ssd: str) -> str:
+        ssd = ssd.replace(
+            'source="resources/Gain.fmu">', 'source="resources/Gain.fmu">' + _inline({"u": 2.0, "k": 1.5}), 1
+        )
+        return ssd.replace("</ssd:Connections>", "</ssd:Connections>" + _inline({"Gain1.k": 4.0, "Add1.k1": 0.5}))
+
+    ssp = _with_ssd(thirdparty / "ssp" / "LinearTransformation.ssp", tmp_path / "lt.ssp", edit)
+    code, out, err = _run(capsys, str(ssp), "--plan")
+    assert code == 0, err
+    assert "Gain1.y -> Add1.u1" in out and "[y = 2·x + 3]" in out
+    code, _, err = _run(capsys, str(ssp), "--out", str(tmp_path / "out"))
+    assert code == 0, err
+    data = read_results(tmp_path / "out" / "results.csv")
+    np.testing.assert_array_equal(data["Gain1.y"], 8.0)
+    np.testing.assert_array_equal(data["Add1.y"], 9.5)
+
+
+def test_enumeration_connectors_match_enumeration_variables(thirdparty, tmp_path, capsys):
+    """An SSD (written here, in the form OMSimulator writes for ``stateSelect``-like connectors) declaring
+    ``ssc:Enumeration`` connectors on the Reference FMU Feedthrough's Enumeration variables: read and run
+    (before: "declared Enumeration but the FMU variable is Enumeration"); the enumeration passes through."""
+    fmu = thirdparty / "reference-fmus-fmi2" / "Feedthrough.fmu"
+    connectors = (
+        '<ssd:Connector name="Enumeration_input" kind="input"><ssc:Enumeration name="Option"/></ssd:Connector>'
+        '<ssd:Connector name="Enumeration_output" kind="output"><ssc:Enumeration name="Option"/></ssd:Connector>'
+    )
+    ssd = f"""<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssv="{SSV}" version="1.0" name="enum">
+  <ssd:System name="enum">
+    <ssd:Elements>
+      <ssd:Component name="a" type="application/x-fmu-sharedlibrary" source="resources/Feedthrough.fmu">
+        <ssd:Connectors>{connectors}</ssd:Connectors>
+      </ssd:Component>
+      <ssd:Component name="b" type="application/x-fmu-sharedlibrary" source="resources/Feedthrough.fmu">
+        <ssd:Connectors>{connectors}</ssd:Connectors>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="Enumeration_output" endElement="b"
+          endConnector="Enumeration_input"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1"/>
+</ssd:SystemStructureDescription>
+"""
+    ssp = tmp_path / "enum.ssp"
+    with zipfile.ZipFile(ssp, "w") as zf:
+        zf.writestr("SystemStructure.ssd", ssd)
+        zf.write(fmu, "resources/Feedthrough.fmu")
+    code, _, err = _run(capsys, str(ssp), "--step", "0.1", "--out", str(tmp_path / "out"))
+    assert code == 0, err
+    data = read_results(tmp_path / "out" / "results.csv")
+    np.testing.assert_array_equal(data["b.Enumeration_output"], 1.0)  # the start value 1 passed through a → b
