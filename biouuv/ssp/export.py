@@ -69,10 +69,16 @@ def export_ssp(scenario: Scenario, out: Path | str, options: Any = None, warn: W
 def write_ssp(system: BoundSystem, out: Path, note: Warn, warnings: list[str]) -> SspExport:
     """The archive of ``system``: ``SystemStructure.ssd``, the FMUs and one ``.ssv`` per instance with values."""
     sc = system.scenario
-    if sc.events:
+    values, events = start_values_with_events(system)
+    if events:
+        listed = "; ".join(
+            f"t = {ev.time:g} s {ev.action} {', '.join(str(t.ref) for t in ev.targets)}" for ev in events[:5]
+        )
         note(
-            f"{len(sc.events)} timed event(s) are kept only in the org.biouuv.scenario annotation: SSP has no "
-            "timed events, so other tools (libcosim, fmpy) run the system without them"
+            f"WARNING: {len(events)} timed event(s) ({listed}{'; ...' if len(events) > 5 else ''}) are kept "
+            "only in the org.biouuv.scenario annotation: SSP has no timed events, so other tools (libcosim, "
+            "fmpy) run the system WITHOUT them (events at the start time on unconnected variables are "
+            "written as start values)"
         )
     for name, desc in system.descriptions.items():
         if desc.fmi_major != 2:
@@ -87,13 +93,13 @@ def write_ssp(system: BoundSystem, out: Path, note: Warn, warnings: list[str]) -
     if sc.description:
         ssd_system.set("description", " ".join(sc.description.split()))
     units: dict[str, tuple] = {}
-    ssv_files = _components(system, etree.SubElement(ssd_system, q(SSD, "Elements")), members, units)
+    ssv_files = _components(system, etree.SubElement(ssd_system, q(SSD, "Elements")), members, units, values)
     _connections(system, ssd_system)
     if units:
         unit_list = etree.SubElement(root, q(SSD, "Units"))
         for unit_name, base in sorted(units.items()):
             _unit_element(unit_list, unit_name, base)
-    _experiment(system, root)
+    _experiment(system, root, events)
     ssd_bytes = etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
     with atomic_output(out) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("SystemStructure.ssd", ssd_bytes)
@@ -107,6 +113,39 @@ def write_ssp(system: BoundSystem, out: Path, note: Warn, warnings: list[str]) -
     record = [t for t in system.record if system.variable(t)[1].type == "Real"]
     parameter_files = {instance: member for member, (instance, _) in ssv_files.items()}
     return SspExport(out, members, parameter_files, record, warnings)
+
+
+def start_values_with_events(system: BoundSystem) -> tuple[dict[str, dict[str, Any]], list[BoundEvent]]:
+    """Each instance's values with the events due at the start folded in, and the events that remain.
+
+    An event at the start time (applied at the first communication point, t = start) on a variable no
+    connection feeds (an unconnected input, a tunable parameter) is the same experiment as a start value: a
+    ``set`` becomes that value, a ``bias`` is added to the value the variable starts with. Events on
+    connected inputs, and later events, remain (SSP has no place for them)."""
+    from biouuv.cosim.binding import BoundEvent
+    from biouuv.cosim.manipulators import first_point_reached
+
+    exp = system.experiment
+    fed = {(c.target_instance, c.target.name) for c in system.connections}
+    values = {name: dict(comp.values) for name, comp in system.components.items()}
+    remaining: list[BoundEvent] = []
+    for event in system.events:
+        if first_point_reached(event.time, exp.start, exp.step) > 0:
+            remaining.append(event)
+            continue
+        kept = []
+        for target in event.targets:
+            instance, var = target.ref.instance, target.variable
+            current = values[instance].get(var.name, var.start)
+            if (instance, var.name) in fed or (event.action == "bias" and current is None):
+                kept.append(target)
+            elif event.action == "set":
+                values[instance][var.name] = target.value
+            else:
+                values[instance][var.name] = float(current) + float(target.value)
+        if kept:
+            remaining.append(BoundEvent(event.time, event.action, tuple(kept)))
+    return values, remaining
 
 
 def _fmu_members(system: BoundSystem) -> dict[str, str]:
@@ -129,7 +168,11 @@ def _fmu_members(system: BoundSystem) -> dict[str, str]:
 
 
 def _components(
-    system: BoundSystem, elements: etree._Element, members: dict[str, str], units: dict[str, tuple]
+    system: BoundSystem,
+    elements: etree._Element,
+    members: dict[str, str],
+    units: dict[str, tuple],
+    values: dict[str, dict[str, Any]],
 ) -> dict[str, tuple[str, bytes]]:
     """One ``ssd:Component`` per instance (connectors, parameter binding, annotations); returns the ``.ssv``
     files (member → (instance, bytes)) and collects the units the connectors use."""
@@ -164,24 +207,24 @@ def _components(
                 units.setdefault(var.unit, var.unit_base)
         if len(connectors) == 0:
             el.remove(connectors)
-        if system.components[name].values:
+        if values[name]:
             member = f"resources/{name}.ssv"
-            ssv_files[member] = (name, _parameter_set(system, name))
+            ssv_files[member] = (name, _parameter_set(system, name, values[name]))
             bindings = etree.SubElement(el, q(SSD, "ParameterBindings"))
             etree.SubElement(bindings, q(SSD, "ParameterBinding"), type=PARAMETER_SET_TYPE, source=member)
         _component_annotations(system, name, el)
     return ssv_files
 
 
-def _parameter_set(system: BoundSystem, name: str) -> bytes:
-    """The ``.ssv`` of instance ``name``: its bound values in the FMU variables' own units."""
+def _parameter_set(system: BoundSystem, name: str, values: dict[str, Any]) -> bytes:
+    """The ``.ssv`` of instance ``name``: its ``values`` (bound, in the FMU variables' own units)."""
     desc = system.descriptions[name]
     pset = etree.Element(q(SSV, "ParameterSet"), nsmap={"ssv": SSV, "ssc": SSC})
     pset.set("version", "1.0")
     pset.set("name", name)
     params = etree.SubElement(pset, q(SSV, "Parameters"))
     set_units: dict[str, tuple] = {}
-    for var_name, value in system.components[name].values.items():
+    for var_name, value in values.items():
         var = desc.variables[var_name]
         p = etree.SubElement(params, q(SSV, "Parameter"), name=var_name)
         _value_element(p, var, value)
@@ -231,7 +274,7 @@ def _connections(system: BoundSystem, ssd_system: etree._Element) -> None:
             etree.SubElement(con, q(SSC, "LinearTransformation"), factor=num(c.factor), offset=num(c.offset))
 
 
-def _experiment(system: BoundSystem, root: etree._Element) -> None:
+def _experiment(system: BoundSystem, root: etree._Element, events: list[BoundEvent]) -> None:
     """``DefaultExperiment`` with OSP's base step, and our ``org.biouuv.scenario`` annotation."""
     exp = system.experiment
     experiment = etree.SubElement(root, q(SSD, "DefaultExperiment"), startTime=num(exp.start), stopTime=num(exp.stop))
@@ -240,7 +283,7 @@ def _experiment(system: BoundSystem, root: etree._Element) -> None:
     etree.SubElement(algorithm, q(OSP, "FixedStepAlgorithm"), baseStepSize=num(exp.step))
     ann = _annotation(root, BIOUUV_TYPE)
     payload = etree.SubElement(ann, q(BIOUUV, "Scenario"), nsmap={"biouuv": BIOUUV})
-    payload.text = json.dumps(scenario_extras(system.scenario, exp.algorithm, system.events), indent=1)
+    payload.text = json.dumps(scenario_extras(system.scenario, exp.algorithm, events), indent=1)
 
 
 def scenario_extras(scenario: Scenario, algorithm: str, events: list[BoundEvent] | None = None) -> dict[str, Any]:

@@ -34,6 +34,7 @@ from biouuv.ssp.common import (
     PARAMETER_SET_TYPE,
     SSC,
     SSD,
+    SSM,
     SSV,
     SspError,
     Warn,
@@ -276,21 +277,52 @@ class _SspReader:
                     raise SspError(
                         f"{at}: parameter binding of type '{b.get('type')}': only SSV parameter sets are supported"
                     )
-                if b.find(q(SSD, "ParameterMapping")) is not None:
-                    raise SspError(
-                        f"{at}: parameter mappings (.ssm) are not supported: bind parameters by the FMU variable names"
-                    )
                 if b.get("sourceBase", "SSD") != "SSD":
                     raise SspError(f"{at}: sourceBase='{b.get('sourceBase')}' is not supported (only 'SSD')")
                 prefix = b.get("prefix", "")
+                mapping = self._mapping(b, at)
                 if b.get("source"):
-                    self._bind_file(owner, b.get("source"), prefix, at)
+                    self._bind_file(owner, b.get("source"), prefix, at, mapping)
                 inline = b.find(q(SSD, "ParameterValues"))
                 for pset in [] if inline is None else inline.findall(q(SSV, "ParameterSet")):
-                    self._bind(owner, _parameter_set(pset, at), prefix, at, self._units_with(pset))
+                    items = _mapped(_parameter_set(pset, at), mapping)
+                    self._bind(owner, items, prefix, at, self._units_with(pset))
 
-    def _bind_file(self, owner: str | None, source: str, prefix: str, at: str) -> None:
-        """The parameter values of the ``.ssv`` file ``source``."""
+    def _mapping(self, binding: etree._Element, at: str) -> dict[str, list[tuple[str, float, float]]] | None:
+        """The binding's ``ssd:ParameterMapping`` (SSP 1.0 §5.3.5; an ``.ssm`` file or inline): parameter name
+        → [(target name, factor, offset)], a linear transformation per entry; None without a mapping."""
+        el = binding.find(q(SSD, "ParameterMapping"))
+        if el is None:
+            return None
+        if el.get("source"):
+            ssm_path = _inside(self.ssd_path.parent, el.get("source"), at, "parameter mapping")
+            label = f"{self.label.rsplit('!', 1)[0]}!{el.get('source')}" if "!" in self.label else str(ssm_path)
+            root = parse_xml(ssm_path.read_bytes(), label)
+        else:
+            label, root = at, el.find(q(SSM, "ParameterMapping"))
+            if root is None:
+                raise SspError(f"{at}: a ParameterMapping without a source needs an inline ssm:ParameterMapping")
+        entries: dict[str, list[tuple[str, float, float]]] = {}
+        for entry in root.iterfind(q(SSM, "MappingEntry")):
+            source, target = entry.get("source"), entry.get("target")
+            if not source or not target:
+                raise SspError(f"{label}: line {entry.sourceline}: a mapping entry needs a source and a target")
+            factor, offset = 1.0, 0.0
+            for t in entry:
+                if not isinstance(t.tag, str) or local_name(t) == "Annotations":
+                    continue
+                if local_name(t) != "LinearTransformation":
+                    raise SspError(
+                        f"{label}: line {t.sourceline}: mapping transformation <{local_name(t)}> is not supported "
+                        "(linear transformations are)"
+                    )
+                factor = xml_float(t, "factor", label, 1.0)
+                offset = xml_float(t, "offset", label, 0.0)
+            entries.setdefault(source, []).append((target, factor, offset))
+        return entries
+
+    def _bind_file(self, owner: str | None, source: str, prefix: str, at: str, mapping: dict | None = None) -> None:
+        """The parameter values of the ``.ssv`` file ``source`` (through ``mapping``, if the binding has one)."""
         ssv_path = _inside(self.ssd_path.parent, source, at, "parameter file")
         label = f"{self.label.rsplit('!', 1)[0]}!{source}" if "!" in self.label else str(ssv_path)
         ssv = parse_xml(ssv_path.read_bytes(), label)
@@ -298,7 +330,7 @@ class _SspReader:
             self.say(f"{label}: not valid against the SSP 1.0 schema: {problem}")
         for ann in ssv.iter(q(SSC, "Annotation")):
             self.say(f"{label}: line {ann.sourceline}: ignored annotation of type '{ann.get('type')}'")
-        self._bind(owner, _parameter_set(ssv, label), prefix, label, self._units_with(ssv))
+        self._bind(owner, _mapped(_parameter_set(ssv, label), mapping), prefix, label, self._units_with(ssv))
 
     def _units_with(self, pset: etree._Element) -> dict[str, Any]:
         """The SSD's unit definitions, overridden by those of a parameter set."""
@@ -397,7 +429,8 @@ class _SspReader:
     # ---- experiment -------------------------------------------------------------------------------------
     def read_experiment(self, step: float | None, stop: float | None) -> None:
         """Start and stop from ``DefaultExperiment``, the base step from OSP's annotation (else ``step``, else
-        the FMUs' smallest default step), the stop (else ``stop``, else the FMUs' largest), our annotation."""
+        the FMUs' smallest default step, else (stop − start)/500), the stop (else ``stop``, else the FMUs'
+        largest), our annotation."""
         label, experiment = self.label, self.experiment
         exp_el = self.ssd.find(q(SSD, "DefaultExperiment"))
         base_step = None
@@ -421,12 +454,6 @@ class _SspReader:
             self.say(
                 f"{label}: the SSP names no step size: using {base_step:g} s, the smallest default step of its FMUs"
             )
-        if base_step is None:
-            raise SspError(
-                f"{label}: the SSP names no step size (no OSP FixedStepAlgorithm annotation, no FMU "
-                "default): give one with --step"
-            )
-        experiment["step"] = base_step
         if "stop" not in experiment:
             fmu_stops = [
                 float(d.model.defaultExperiment.stopTime)
@@ -440,6 +467,15 @@ class _SspReader:
                 self.say(f"{label}: the SSP names no stop time: using {experiment['stop']:g} s from its FMUs")
             else:
                 raise SspError(f"{label}: the SSP names no stop time: give one with --stop-time")
+        if base_step is None:  # nothing names a step: as for one FMU alone (biouuv.cosim.single)
+            from biouuv.cosim.single import DEFAULT_INTERVALS
+
+            base_step = (experiment["stop"] - experiment.get("start", 0.0)) / DEFAULT_INTERVALS
+            self.say(
+                f"{label}: neither the SSP nor its FMUs name a step size: using (stop − start)/{DEFAULT_INTERVALS}"
+                f" = {base_step:g} s (--step sets another)"
+            )
+        experiment["step"] = base_step
 
     def _osp_base_step(self, exp_el: etree._Element) -> float | None:
         """OSP's ``FixedStepAlgorithm baseStepSize`` (other OSP algorithms are ignored with a warning)."""
@@ -562,6 +598,19 @@ def _parameter_set(el: etree._Element, where: str) -> list[tuple[str, str, Any, 
         if value is None:
             raise SspError(f"{where}: line {t.sourceline}: parameter '{name}': '{text}' is not a valid {kind}")
         result.append((name, kind, value, t.get("unit") if kind == "Real" else None, p.sourceline))
+    return result
+
+
+def _mapped(items: list, mapping: dict[str, list[tuple[str, float, float]]] | None) -> list:
+    """Parameter set ``items`` renamed by a parameter mapping: each mapped parameter goes to every target of
+    its entries (a Real through the entry's linear transformation); unmapped ones keep their names."""
+    if mapping is None:
+        return items
+    result = []
+    for name, kind, value, unit, line in items:
+        for target, factor, offset in mapping.get(name, [(name, 1.0, 0.0)]):
+            mapped = value * factor + offset if kind == "Real" and (factor, offset) != (1.0, 0.0) else value
+            result.append((target, kind, mapped, unit, line))
     return result
 
 

@@ -99,3 +99,33 @@ def test_multi_rate_matches_libcosim(fmu_dir, tmp_path):
     finish(proc)
     errors = compare(tmp_path / "ours" / "results.csv", tmp_path / "libcosim.csv")
     assert max(errors.values()) <= TOLERANCE, errors
+
+
+def test_exported_start_event_is_a_start_value_libcosim_takes_the_depth_step(fmu_dir, tmp_path):
+    """nrl_depth_step sets its depth reference to 1 m by an event at t = 0: the export writes it as the
+    controllers' start value (no warning about events), so libcosim — which knows no events — runs the same
+    1 m step (before: it never left the surface, 0.0001 m). Its depths agree with our own run of the
+    archive to the cross-run tolerance, and by 40 s both bodies have gone most of the way (the scenario
+    measures 0.815 m there for the nonlinear one; it settles between 40 and 60 s)."""
+    ssp = tmp_path / "nrl_depth_step.ssp"
+    warnings: list[str] = []
+    exported = export_ssp(
+        shipped_scenario("nrl_depth_step"), ssp, RunOptions(stop=40.0, plot=False, progress=False), warnings.append
+    )
+    assert not [w for w in warnings if "event" in w], warnings
+    with zipfile.ZipFile(ssp) as zf:
+        assert '<ssv:Parameter name="depth_ref">' in zf.read("resources/nl_ctrl.ssv").decode()
+        ssd = zf.read("SystemStructure.ssd").decode()
+    payload = json.loads(ssd.split("<biouuv:Scenario", 1)[1].split(">", 1)[1].split("</biouuv:Scenario>", 1)[0])
+    assert payload.get("events", []) == []  # the event is not applied a second time by our own import
+    theirs = tmp_path / "libcosim.csv"
+    proc = start_libcosim(ssp, theirs, exported.record)
+    r = run_cli("run", str(ssp), "--algorithm", "jacobi", "--out", str(tmp_path / "ours"), "--no-plot", "--no-progress")
+    assert r.returncode in (0, 1), r.stdout + r.stderr  # 1: a check meant for the 100 s run fails at 40 s
+    finish(proc)
+    errors = compare(tmp_path / "ours" / "results.csv", theirs)
+    assert max(errors.values()) <= TOLERANCE, {k: v for k, v in errors.items() if v > TOLERANCE}
+    data = read_results(theirs)
+    np.testing.assert_array_equal(data["nl_ctrl.depth_ref"], 1.0)
+    for depth in ("nl.depth", "lin.depth"):
+        assert 0.7 < data[depth][-1] < 1.0, (depth, data[depth][-1])

@@ -247,10 +247,13 @@ UNSUPPORTED = {
         '<ssd:Connection startElement="Plant-1" startConnector="F" endConnector="force_in"/>',
         "connection to the system's own connector 'force_in' is not supported",
     ),
-    "parameter mapping": (
+    "parameter mapping transformation": (
         '<ssd:ParameterBinding source="params/plant.ssv" prefix="Plant."/>',
-        '<ssd:ParameterBinding source="params/plant.ssv"><ssd:ParameterMapping source="m.ssm"/></ssd:ParameterBinding>',
-        "parameter mappings (.ssm) are not supported",
+        '<ssd:ParameterBinding source="params/plant.ssv" prefix="Plant."><ssd:ParameterMapping>'
+        '<ssm:ParameterMapping xmlns:ssm="http://ssp-standard.org/SSP1/SystemStructureParameterMapping">'
+        '<ssm:MappingEntry source="Plant.m" target="Plant.m"><ssc:IntegerMappingTransformation/></ssm:MappingEntry>'
+        "</ssm:ParameterMapping></ssd:ParameterMapping></ssd:ParameterBinding>",
+        "mapping transformation <IntegerMappingTransformation> is not supported",
     ),
     "boolean mapping": (
         'endElement="controller" endConnector="y"/>',

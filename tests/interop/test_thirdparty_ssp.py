@@ -117,3 +117,22 @@ def test_enumeration_connectors_match_enumeration_variables(thirdparty, tmp_path
     assert code == 0, err
     data = read_results(tmp_path / "out" / "results.csv")
     np.testing.assert_array_equal(data["b.Enumeration_output"], 1.0)  # the start value 1 passed through a → b
+
+
+def test_parameter_mapping_resolved_then_refused_for_want_of_a_linux64_binary(thirdparty, tmp_path, capsys):
+    """replaceSubmodel4 binds root.ssv through root.ssm (SSP 1.0 §5.3.5): inputA → A.u, inputB → B.u1 and
+    paramA → both A.t and B.z. The values land where the mapping says (read from the files by hand:
+    inputA = 10, inputB = −13, paramA = −15); neither the SSP nor its FMUs name a step, so the default one
+    is named; then the run is refused before stepping, naming the FMU without a linux64 binary."""
+    from biouuv.ssp import load_ssp
+
+    warnings: list[str] = []
+    path = thirdparty / "ssp" / "replaceSubmodel4.ssp"
+    scenario = load_ssp(path, warn=warnings.append)
+    assert scenario.components["A"].start == {"u": 10.0} and scenario.components["A"].parameters == {"t": -15.0}
+    assert scenario.components["B"].start == {"u1": -13.0} and scenario.components["B"].parameters == {"z": -15.0}
+    assert any("using (stop − start)/500 = 0.002 s" in w for w in warnings), warnings
+    code, _, err = _run(capsys, str(path), "--out", str(tmp_path))
+    assert code == 2
+    assert "component 'B': 0002_B.fmu has no co-simulation binary for this platform (linux64" in err, err
+    assert "it has win64" in err
