@@ -11,6 +11,7 @@ components:
   plant: {fmu: MassSpringDamper, parameters: {m: 1.0, c: 0.5, k: 4.0}}
   ctrl:
     fmu: ../build/fixtures/PositionPid.fmu
+    refresh_outputs: true    # its force is computed from the current inputs on demand (PositionPid.c)
     parameters:
       Kp: {value: 40.0, unit: N/m}
       Ki: {value: 30.0, unit: N/m.s}

@@ -75,7 +75,7 @@ def write_ssp(system: BoundSystem, out: Path, note: Warn, warnings: list[str]) -
             f"t = {ev.time:g} s {ev.action} {', '.join(str(t.ref) for t in ev.targets)}" for ev in events[:5]
         )
         note(
-            f"WARNING: {len(events)} timed event(s) ({listed}{'; ...' if len(events) > 5 else ''}) are kept "
+            f"{len(events)} timed event(s) ({listed}{'; ...' if len(events) > 5 else ''}) are kept "
             "only in the org.biouuv.scenario annotation: SSP has no timed events, so other tools (libcosim, "
             "fmpy) run the system WITHOUT them (events at the start time on unconnected variables are "
             "written as start values)"
