@@ -34,6 +34,7 @@ from biouuv.ssp.common import (
     PARAMETER_SET_TYPE,
     SSC,
     SSD,
+    SSM,
     SSV,
     SspError,
     Warn,
@@ -254,7 +255,7 @@ class _SspReader:
                 if not typed:
                     continue
                 kind = local_name(typed[0])
-                if kind != var.type:
+                if not connector_matches(kind, var):
                     raise SspError(f"{at} is declared {kind} but the FMU variable is {var.fmi_type}")
                 unit = typed[0].get("unit")
                 converts = kind == "Real" and unit and var.unit and unit != var.unit
@@ -267,29 +268,61 @@ class _SspReader:
     # ---- parameters ---------------------------------------------------------------------------------------
     def read_parameters(self) -> None:
         """Parameter bindings on the system (``component.variable`` names) and on components: ``.ssv`` files
-        and inline parameter values, with a ``prefix`` and units."""
-        for owner, el in [(None, self.system), *self.elements.items()]:
+        and inline parameter values, with a ``prefix`` and units. SSP 1.0 §5.3.4: a binding on an enclosing
+        element takes precedence over one on the element inside it, so the system's are applied last."""
+        for owner, el in [*self.elements.items(), (None, self.system)]:
             for b in el.iterfind(f"{q(SSD, 'ParameterBindings')}/{q(SSD, 'ParameterBinding')}"):
                 at = f"{self.label}: line {b.sourceline}"
                 if b.get("type", PARAMETER_SET_TYPE) != PARAMETER_SET_TYPE:
                     raise SspError(
                         f"{at}: parameter binding of type '{b.get('type')}': only SSV parameter sets are supported"
                     )
-                if b.find(q(SSD, "ParameterMapping")) is not None:
-                    raise SspError(
-                        f"{at}: parameter mappings (.ssm) are not supported: bind parameters by the FMU variable names"
-                    )
                 if b.get("sourceBase", "SSD") != "SSD":
                     raise SspError(f"{at}: sourceBase='{b.get('sourceBase')}' is not supported (only 'SSD')")
                 prefix = b.get("prefix", "")
+                mapping = self._mapping(b, at)
                 if b.get("source"):
-                    self._bind_file(owner, b.get("source"), prefix, at)
+                    self._bind_file(owner, b.get("source"), prefix, at, mapping)
                 inline = b.find(q(SSD, "ParameterValues"))
                 for pset in [] if inline is None else inline.findall(q(SSV, "ParameterSet")):
-                    self._bind(owner, _parameter_set(pset, at), prefix, at, self._units_with(pset))
+                    items = _mapped(_parameter_set(pset, at), mapping)
+                    self._bind(owner, items, prefix, at, self._units_with(pset))
 
-    def _bind_file(self, owner: str | None, source: str, prefix: str, at: str) -> None:
-        """The parameter values of the ``.ssv`` file ``source``."""
+    def _mapping(self, binding: etree._Element, at: str) -> dict[str, list[tuple[str, float, float]]] | None:
+        """The binding's ``ssd:ParameterMapping`` (SSP 1.0 §5.3.5; an ``.ssm`` file or inline): parameter name
+        → [(target name, factor, offset)], a linear transformation per entry; None without a mapping."""
+        el = binding.find(q(SSD, "ParameterMapping"))
+        if el is None:
+            return None
+        if el.get("source"):
+            ssm_path = _inside(self.ssd_path.parent, el.get("source"), at, "parameter mapping")
+            label = f"{self.label.rsplit('!', 1)[0]}!{el.get('source')}" if "!" in self.label else str(ssm_path)
+            root = parse_xml(ssm_path.read_bytes(), label)
+        else:
+            label, root = at, el.find(q(SSM, "ParameterMapping"))
+            if root is None:
+                raise SspError(f"{at}: a ParameterMapping without a source needs an inline ssm:ParameterMapping")
+        entries: dict[str, list[tuple[str, float, float]]] = {}
+        for entry in root.iterfind(q(SSM, "MappingEntry")):
+            source, target = entry.get("source"), entry.get("target")
+            if not source or not target:
+                raise SspError(f"{label}: line {entry.sourceline}: a mapping entry needs a source and a target")
+            factor, offset = 1.0, 0.0
+            for t in entry:
+                if not isinstance(t.tag, str) or local_name(t) == "Annotations":
+                    continue
+                if local_name(t) != "LinearTransformation":
+                    raise SspError(
+                        f"{label}: line {t.sourceline}: mapping transformation <{local_name(t)}> is not supported "
+                        "(linear transformations are)"
+                    )
+                factor = xml_float(t, "factor", label, 1.0)
+                offset = xml_float(t, "offset", label, 0.0)
+            entries.setdefault(source, []).append((target, factor, offset))
+        return entries
+
+    def _bind_file(self, owner: str | None, source: str, prefix: str, at: str, mapping: dict | None = None) -> None:
+        """The parameter values of the ``.ssv`` file ``source`` (through ``mapping``, if the binding has one)."""
         ssv_path = _inside(self.ssd_path.parent, source, at, "parameter file")
         label = f"{self.label.rsplit('!', 1)[0]}!{source}" if "!" in self.label else str(ssv_path)
         ssv = parse_xml(ssv_path.read_bytes(), label)
@@ -297,7 +330,7 @@ class _SspReader:
             self.say(f"{label}: not valid against the SSP 1.0 schema: {problem}")
         for ann in ssv.iter(q(SSC, "Annotation")):
             self.say(f"{label}: line {ann.sourceline}: ignored annotation of type '{ann.get('type')}'")
-        self._bind(owner, _parameter_set(ssv, label), prefix, label, self._units_with(ssv))
+        self._bind(owner, _mapped(_parameter_set(ssv, label), mapping), prefix, label, self._units_with(ssv))
 
     def _units_with(self, pset: etree._Element) -> dict[str, Any]:
         """The SSD's unit definitions, overridden by those of a parameter set."""
@@ -360,49 +393,44 @@ class _SspReader:
                 raise SspError(f"{at}: the connection names no variable {missing}")
             if src.causality == "input" and dst.causality != "input":  # start/end do not imply direction
                 src_i, dst_i, src, dst = dst_i, src_i, dst, src
-            self._check_transformation(con, at, f"{s_el}.{s_con} -> {e_el}.{e_con}", (src_i, src), (dst_i, dst))
-            self.connections.append({"from": f"{src_i}.{src.name}", "to": f"{dst_i}.{dst.name}"})
+            transform = self._transformation(con, at, (src_i, src), (dst_i, dst))
+            self.connections.append({"from": f"{src_i}.{src.name}", "to": f"{dst_i}.{dst.name}", **transform})
             self.where.connections.append(con.sourceline)
 
-    def _check_transformation(
-        self, con: etree._Element, at: str, text: str, source: tuple[str, Any], target: tuple[str, Any]
-    ) -> None:
+    def _transformation(
+        self, con: etree._Element, at: str, source: tuple[str, Any], target: tuple[str, Any]
+    ) -> dict[str, Any]:
+        """The connection's ``ssc:LinearTransformation`` (SSP 1.0 §5.3.3: factor and offset; unless
+        ``suppressUnitConversion``, applied to the value converted to the target's unit, as our export writes
+        it) as the scenario's ``factor``/``offset``/``convert_units``; other transformations are refused."""
         from biouuv.cosim.graph import unit_conversion
 
         (src_i, src), (dst_i, dst) = source, target
         transforms = [c for c in con if isinstance(c.tag, str) and namespace(c) == SSC]
         suppress = con.get("suppressUnitConversion", "false") in ("true", "1")
-        ours = unit_conversion(src, dst) if src.type == "Real" else (1.0, 0.0)
-        if ours is None:
+        if not suppress and src.type == "Real" and unit_conversion(src, dst) is None:
             raise SspError(
                 f"{at}: {src_i}.{src.name} is in '{src.unit}', {dst_i}.{dst.name} in '{dst.unit}': "
                 "the units measure different quantities"
             )
+        result: dict[str, Any] = {"convert_units": False} if suppress else {}
         if transforms:
             t = transforms[0]
             if local_name(t) != "LinearTransformation":
                 raise SspError(
-                    f"{at}: connection transformation <{local_name(t)}> is not supported (only linear "
-                    "transformations equal to the unit conversion)"
+                    f"{at}: connection transformation <{local_name(t)}> is not supported (linear transformations are)"
                 )
-            wanted = (xml_float(t, "factor", self.label, 1.0), xml_float(t, "offset", self.label, 0.0))
-            total = wanted if suppress else (wanted[0] * ours[0], wanted[0] * ours[1] + wanted[1])
-            if not _close(total, ours):
-                raise SspError(
-                    f"{at}: the connection {text} asks for the transformation "
-                    f"y = {total[0]:g}·x + {total[1]:g}, but biouuv converts '{src.unit}' to '{dst.unit}' as "
-                    f"y = {ours[0]:g}·x + {ours[1]:g}: unit conversion defined in the SSD is not supported"
-                )
-        elif suppress and not _close(ours, (1.0, 0.0)):
-            raise SspError(
-                f"{at}: suppressUnitConversion='true' between '{src.unit}' and '{dst.unit}': biouuv "
-                "always converts connected units — not supported"
-            )
+            if src.type != "Real":
+                raise SspError(f"{at}: a linear transformation on a {src.fmi_type} connection is not supported")
+            result["factor"] = xml_float(t, "factor", self.label, 1.0)
+            result["offset"] = xml_float(t, "offset", self.label, 0.0)
+        return result
 
     # ---- experiment -------------------------------------------------------------------------------------
     def read_experiment(self, step: float | None, stop: float | None) -> None:
         """Start and stop from ``DefaultExperiment``, the base step from OSP's annotation (else ``step``, else
-        the FMUs' smallest default step), the stop (else ``stop``, else the FMUs' largest), our annotation."""
+        the FMUs' smallest default step, else (stop − start)/500), the stop (else ``stop``, else the FMUs'
+        largest), our annotation."""
         label, experiment = self.label, self.experiment
         exp_el = self.ssd.find(q(SSD, "DefaultExperiment"))
         base_step = None
@@ -426,12 +454,6 @@ class _SspReader:
             self.say(
                 f"{label}: the SSP names no step size: using {base_step:g} s, the smallest default step of its FMUs"
             )
-        if base_step is None:
-            raise SspError(
-                f"{label}: the SSP names no step size (no OSP FixedStepAlgorithm annotation, no FMU "
-                "default): give one with --step"
-            )
-        experiment["step"] = base_step
         if "stop" not in experiment:
             fmu_stops = [
                 float(d.model.defaultExperiment.stopTime)
@@ -445,6 +467,15 @@ class _SspReader:
                 self.say(f"{label}: the SSP names no stop time: using {experiment['stop']:g} s from its FMUs")
             else:
                 raise SspError(f"{label}: the SSP names no stop time: give one with --stop-time")
+        if base_step is None:  # nothing names a step: as for one FMU alone (biouuv.cosim.single)
+            from biouuv.cosim.single import DEFAULT_INTERVALS
+
+            base_step = (experiment["stop"] - experiment.get("start", 0.0)) / DEFAULT_INTERVALS
+            self.say(
+                f"{label}: neither the SSP nor its FMUs name a step size: using (stop − start)/{DEFAULT_INTERVALS}"
+                f" = {base_step:g} s (--step sets another)"
+            )
+        experiment["step"] = base_step
 
     def _osp_base_step(self, exp_el: etree._Element) -> float | None:
         """OSP's ``FixedStepAlgorithm baseStepSize`` (other OSP algorithms are ignored with a warning)."""
@@ -570,10 +601,28 @@ def _parameter_set(el: etree._Element, where: str) -> list[tuple[str, str, Any, 
     return result
 
 
-def _close(a: tuple[float, float], b: tuple[float, float]) -> bool:
-    return math.isclose(a[0], b[0], rel_tol=1e-12, abs_tol=1e-15) and math.isclose(
-        a[1], b[1], rel_tol=1e-12, abs_tol=1e-12
-    )
+def _mapped(items: list, mapping: dict[str, list[tuple[str, float, float]]] | None) -> list:
+    """Parameter set ``items`` renamed by a parameter mapping: each mapped parameter goes to every target of
+    its entries (a Real through the entry's linear transformation); unmapped ones keep their names."""
+    if mapping is None:
+        return items
+    result = []
+    for name, kind, value, unit, line in items:
+        for target, factor, offset in mapping.get(name, [(name, 1.0, 0.0)]):
+            mapped = value * factor + offset if kind == "Real" and (factor, offset) != (1.0, 0.0) else value
+            result.append((target, kind, mapped, unit, line))
+    return result
+
+
+def connector_matches(kind: str, var: Any) -> bool:
+    """An ``ssc:`` connector type (SSP 1.0 §5.2.4: Real, Integer, Boolean, String, Enumeration, Binary; the
+    FMI 3 names Float64, Int32, … that SSP 2.0 adds) fits the FMU variable: by its declared type, not the
+    folded one, so that an Enumeration connector fits an Enumeration variable (and no plain integer)."""
+    if kind == "Enumeration" or var.fmi_type == "Enumeration":
+        return kind == var.fmi_type
+    if kind in ("Real", "Integer"):
+        return var.type == kind
+    return kind == var.fmi_type or (kind in ("Boolean", "String", "Binary") and var.type == kind)
 
 
 def _ssd_unit_factor(unit: str, var: Any, units_by_name: dict[str, Any]) -> tuple[float, float] | None:

@@ -247,20 +247,18 @@ UNSUPPORTED = {
         '<ssd:Connection startElement="Plant-1" startConnector="F" endConnector="force_in"/>',
         "connection to the system's own connector 'force_in' is not supported",
     ),
-    "parameter mapping": (
+    "parameter mapping transformation": (
         '<ssd:ParameterBinding source="params/plant.ssv" prefix="Plant."/>',
-        '<ssd:ParameterBinding source="params/plant.ssv"><ssd:ParameterMapping source="m.ssm"/></ssd:ParameterBinding>',
-        "parameter mappings (.ssm) are not supported",
+        '<ssd:ParameterBinding source="params/plant.ssv" prefix="Plant."><ssd:ParameterMapping>'
+        '<ssm:ParameterMapping xmlns:ssm="http://ssp-standard.org/SSP1/SystemStructureParameterMapping">'
+        '<ssm:MappingEntry source="Plant.m" target="Plant.m"><ssc:IntegerMappingTransformation/></ssm:MappingEntry>'
+        "</ssm:ParameterMapping></ssd:ParameterMapping></ssd:ParameterBinding>",
+        "mapping transformation <IntegerMappingTransformation> is not supported",
     ),
     "boolean mapping": (
         'endElement="controller" endConnector="y"/>',
         'endElement="controller" endConnector="y"><ssc:BooleanMappingTransformation/></ssd:Connection>',
         "connection transformation <BooleanMappingTransformation> is not supported",
-    ),
-    "SSD unit conversion": (
-        'endElement="controller" endConnector="y"/>',
-        'endElement="controller" endConnector="y"><ssc:LinearTransformation factor="1000"/></ssd:Connection>',
-        "unit conversion defined in the SSD is not supported",
     ),
     "connector unit": (
         '<ssd:Connector name="y" kind="input"><ssc:Real unit="m"/>',
