@@ -27,6 +27,8 @@ from typing import Any
 
 import yaml
 
+from biouuv.scalars import NumberError, number_problem, parse_number, short, yaml_1_2_numbers
+
 MAX_STEPS = 1e10  # base steps in one run
 TOP_LEVEL_KEYS = {
     "name": "str",
@@ -60,6 +62,7 @@ COMPONENT_KEYS = {
     "description": "str",
 }
 MAX_RETRY_HALVINGS = 30
+MAX_ITERATIONS = 100_000  # passes of an algebraic loop per communication point
 CONNECTION_KEYS = {"from": "str", "to": "str"}
 EVENT_KEYS = {"time": "number", "set": "map", "bias": "map", "description": "str"}
 #: keys every check may have; each metric adds its own key (the limit) from :data:`biouuv.checks.METRICS`
@@ -158,12 +161,8 @@ def _construct_sequence(loader: _LineLoader, node: yaml.SequenceNode) -> Located
     return result
 
 
-# YAML 1.1 (PyYAML) reads 1e-9 as a string; accept YAML 1.2 floats (no dot needed before the exponent).
-_LineLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
+# numbers by the YAML 1.2 core schema (1e-9 is a float, 1:30 is no sexagesimal 90): biouuv.scalars
+yaml_1_2_numbers(_LineLoader)
 _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
@@ -230,6 +229,8 @@ class ComponentSpec:
     parameter_lines: dict[str, int] = field(default_factory=dict)
     start: dict[str, Any] = field(default_factory=dict)
     start_lines: dict[str, int] = field(default_factory=dict)
+    #: ``--set`` values: a parameter or an input's start value (bound after ``parameters`` and ``start``)
+    overrides: dict[str, Any] = field(default_factory=dict)
     step: float | None = None
     timeout: float | None = None  # seconds per FMI call
     isolate: bool = False  # run in a worker process
@@ -383,11 +384,19 @@ class _Reader:
                 "pair": "a list of two numbers [lo, hi]",
             }[kind]
             raise self.fail(f"expected {expected}, found {_describe(value)}", line, path)
+        numbers = (
+            value if kind == "pair" else [value] if kind in ("number", "ref") and not isinstance(value, str) else []
+        )
+        for number in numbers:
+            if (problem := number_problem(number)) is not None:
+                raise self.fail(problem, line, path)
         if kind == "number":
-            if not math.isfinite(value):
-                raise self.fail(f"expected a finite number, found {value}", line, path)
             return float(value)
         if kind == "pair":
+            if value[0] > value[1]:
+                raise self.fail(
+                    f"[lo, hi] with lo ≤ hi, found [{value[0]}, {value[1]}] (it could never pass)", line, path
+                )
             return (float(value[0]), float(value[1]))
         return value
 
@@ -444,8 +453,8 @@ def _parse_value(value: Any, file: Path, line: int | None, key: str) -> Any:
         for item in numbers:
             if isinstance(item, bool) or not isinstance(item, (int, float)):
                 raise ScenarioError(f"expected a number for 'value', found {_describe(item)}", file, line, key)
-            if not math.isfinite(item):
-                raise ScenarioError(f"expected a finite number for 'value', found {item}", file, line, key)
+            if (problem := number_problem(item)) is not None:
+                raise ScenarioError(f"{problem} for 'value'", file, line, key)
         if not isinstance(unit, str) or not unit.strip():
             raise ScenarioError(f"expected a unit name for 'unit', found {_describe(unit)}", file, line, key)
         return {"value": list(number) if isinstance(number, list) else number, "unit": unit}
@@ -455,13 +464,13 @@ def _parse_value(value: Any, file: Path, line: int | None, key: str) -> Any:
         for item in value:
             if not isinstance(item, (int, float, bool, str)):
                 raise ScenarioError(f"list items must be scalars, found {_describe(item)}", file, line, key)
-            if isinstance(item, float) and not math.isfinite(item):
-                raise ScenarioError(f"expected finite numbers, found {item}", file, line, key)
+            if isinstance(item, (int, float)) and (problem := number_problem(item)) is not None:
+                raise ScenarioError(problem, file, line, key)
         return list(value)
     if value is None or not isinstance(value, (int, float, bool, str)):
         raise ScenarioError(f"expected a number, boolean or string, found {_describe(value)}", file, line, key)
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ScenarioError(f"expected a finite number, found {value}", file, line, key)
+    if isinstance(value, (int, float)) and (problem := number_problem(value)) is not None:
+        raise ScenarioError(problem, file, line, key)
     return value
 
 
@@ -576,8 +585,12 @@ def _read_experiment(r: _Reader, exp: Located) -> dict[str, Any]:
     max_iterations = e.get("max_iterations", 50)
     if tolerance <= 0:
         raise r.fail("must be positive", exp.key_lines["tolerance"], "experiment.tolerance")
-    if max_iterations < 1:
-        raise r.fail("must be at least 1", exp.key_lines["max_iterations"], "experiment.max_iterations")
+    if not 1 <= max_iterations <= MAX_ITERATIONS:
+        raise r.fail(
+            f"must be 1 to {MAX_ITERATIONS}, found {short(max_iterations)}",
+            exp.key_lines["max_iterations"],
+            "experiment.max_iterations",
+        )
     return {
         "start": start,
         "stop": stop,
@@ -774,7 +787,8 @@ def _read_plots(r: _Reader, pl_list: LocatedList) -> list[PlotSpec]:
 
 
 def apply_override(scenario: Scenario, text: str) -> None:
-    """``INSTANCE.VAR=VALUE`` from the command line: a parameter (or input start value) override."""
+    """``INSTANCE.VAR=VALUE`` from the command line: a parameter or an input's start value (which of the two
+    the binding decides from the FMU; its errors name ``--set``)."""
     if "=" not in text:
         raise ScenarioError(f"--set expects INSTANCE.VAR=VALUE, found '{text}'", "--set")
     target, value_text = text.split("=", 1)
@@ -784,16 +798,16 @@ def apply_override(scenario: Scenario, text: str) -> None:
             f"unknown component '{ref.instance}'{did_you_mean(ref.instance, scenario.components)}", "--set"
         )
     try:
-        value = yaml.safe_load(value_text)
-    except yaml.YAMLError:
-        value = value_text
+        value = parse_number(value_text.strip())  # the scenario loader's rules for numbers
+    except NumberError as exc:
+        raise ScenarioError(str(exc), "--set", None, target) from None
+    if value is None:
+        try:
+            value = load_yaml(value_text, "--set")  # a list, {value, unit}, a boolean, a string
+        except ScenarioError:
+            value = value_text
     value = _parse_value(value, Path("--set"), None, target)
-    comp = scenario.components[ref.instance]
-    if ref.variable in comp.start:
-        comp.start[ref.variable] = value
-    else:
-        comp.parameters[ref.variable] = value
-        comp.parameter_lines.setdefault(ref.variable, 0)
+    scenario.components[ref.instance].overrides[ref.variable] = value
 
 
 def is_multiple(value: float, base: float) -> bool:

@@ -30,6 +30,7 @@ from biouuv.cosim.graph import (
     resolve_connections,
     resolve_variable,
 )
+from biouuv.scalars import check_integer_range, string_problem
 from biouuv.scenario import (
     CheckSpec,
     ComponentSpec,
@@ -270,6 +271,10 @@ def coerce_value(scenario: Scenario, var: VariableInfo, value: Any, line: int | 
         )
     if var.type == "Real":
         value = float(value)
+    problem = check_integer_range(value, var.fmi_type) if var.type == "Integer" else None
+    problem = string_problem(value) if var.type == "String" else problem
+    if problem is not None:
+        raise scenario.error(f"{var.name} is {var.fmi_type}: {problem}", line, key)
     if var.type in ("Real", "Integer"):
         if var.min is not None and value < var.min:
             raise scenario.error(f"{var.name} = {value} is below its minimum {var.min:g}", line, key)
@@ -300,13 +305,19 @@ def _bind_values(scenario: Scenario, comp: ComponentSpec, desc: FmuDescription) 
     for section, values, lines in (
         ("parameters", comp.parameters, comp.parameter_lines),
         ("start", comp.start, comp.start_lines),
+        ("--set", comp.overrides, {}),
     ):
         for raw_name, raw_value in values.items():
             line = lines.get(raw_name)
             key = f"components.{comp.name}.{section}.{raw_name}"
-            for var_name, value in _vector_items(scenario, comp.name, desc, raw_name, raw_value, line, key).items():
-                var = _settable(scenario, comp.name, desc, section, var_name, line, key)
-                result[var_name] = coerce_value(scenario, var, value, line, key)
+            try:
+                for var_name, value in _vector_items(scenario, comp.name, desc, raw_name, raw_value, line, key).items():
+                    var = _settable(scenario, comp.name, desc, section, var_name, line, key)
+                    result[var_name] = coerce_value(scenario, var, value, line, key)
+            except ScenarioError as exc:
+                if section != "--set":
+                    raise
+                raise ScenarioError(exc.detail, "--set", None, f"{comp.name}.{raw_name}") from None
     return result
 
 
@@ -335,7 +346,7 @@ def _settable(
     """The variable a ``parameters``/``start`` entry sets, if that section may set it."""
     var = desc.variables.get(var_name)
     if var is None:
-        kinds = "parameter" if section == "parameters" else "input"
+        kinds = {"parameters": "parameter", "start": "input"}.get(section, "parameter or input")
         choices = [v.name for v in desc.variables.values() if v.causality == kinds] or desc.variables
         raise scenario.error(
             f"component '{name}' ({desc.path.name}) has no {kinds} '{var_name}'{did_you_mean(var_name, choices)}",
@@ -345,7 +356,7 @@ def _settable(
     if section == "parameters" and var.causality != "parameter":
         hint = " — give inputs' initial values under 'start:'" if var.causality == "input" else ""
         raise scenario.error(f"'{var_name}' is not a parameter but {_a(var.causality)}{hint}", line, key)
-    if section == "start" and var.causality not in ("input", "parameter"):
+    if section in ("start", "--set") and var.causality not in ("input", "parameter"):
         raise scenario.error(
             f"'{var_name}' is {_a(var.causality)}; only inputs and parameters take start values", line, key
         )
