@@ -37,6 +37,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from biouuv.scalars import NumberError, number_problem, parse_number
+
 _PARAM = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*\.[^=\s]+)\s*=\s*([^:]+):([^:]+)(?::([^:]+))?\s*$")
 
 
@@ -69,11 +71,13 @@ def parse_param(text: str) -> ParamRange:
     if not m:
         raise SweepError(f"--param expects INSTANCE.VAR=LO:HI:N (or LO:HI with --samples), found '{text}'")
     target, lo_text, hi_text, n_text = m.groups()
-    try:
-        lo, hi = float(lo_text), float(hi_text)
-    except ValueError:
-        raise SweepError(f"--param {target}: LO and HI must be numbers, found '{lo_text}:{hi_text}'") from None
-    if not (math.isfinite(lo) and math.isfinite(hi)) or hi < lo:
+    try:  # the scenario loader's number rules (biouuv.scalars)
+        lo_value, hi_value = parse_number(lo_text.strip()), parse_number(hi_text.strip())
+    except NumberError as exc:
+        raise SweepError(f"--param {target}: {exc}") from None
+    if lo_value is None or hi_value is None:
+        raise SweepError(f"--param {target}: LO and HI must be numbers, found '{lo_text}:{hi_text}'")
+    if number_problem(lo_value) or number_problem(hi_value) or hi_value < lo_value:
         raise SweepError(f"--param {target}: need finite LO ≤ HI, found {lo_text}:{hi_text}")
     n = None
     if n_text is not None:
@@ -83,8 +87,8 @@ def parse_param(text: str) -> ParamRange:
             raise SweepError(f"--param {target}: N must be a whole number, found '{n_text}'") from None
         if n < 1:
             raise SweepError(f"--param {target}: N must be at least 1, found {n}")
-    integer = re.fullmatch(r"[+-]?\d+", lo_text.strip()) is not None and re.fullmatch(r"[+-]?\d+", hi_text.strip())
-    return ParamRange(target, lo, hi, n, bool(integer))
+    integer = isinstance(lo_value, int) and isinstance(hi_value, int)
+    return ParamRange(target, float(lo_value), float(hi_value), n, integer)
 
 
 def grid_runs(params: Sequence[ParamRange]) -> list[dict[str, float | int]]:

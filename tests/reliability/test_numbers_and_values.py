@@ -204,3 +204,17 @@ def test_integer_range_and_nul_in_strings(crasher, fmu_dir, tmp_path, capsys):
         tmp_path, GOOD.replace("start: {u: 1.0}", 'start: {u: 1.0}, parameters: {fault: "none\\0raise"}'), capsys
     )
     _assert_refused(code, err, "components.inj.parameters.fault", "NUL")
+
+
+def test_sweep_ranges_use_the_same_parser():
+    """Defect 3: ``--param`` LO/HI are read by the one parser (exponents, YAML 1.2 integers); a value no float
+    holds is refused by name."""
+    from biouuv.sweep import SweepError, parse_param
+
+    p = parse_param("plant.m=1e-6:2.5E-5:3")
+    assert (p.lo, p.hi, p.integer) == (1e-6, 2.5e-5, False)
+    assert parse_param("ctrl.mode=0x0:0o7:8").integer is True
+    with pytest.raises(SweepError, match="LO ≤ HI"):
+        parse_param(f"ctrl.kp=0:{HUGE}:2")
+    with pytest.raises(SweepError, match="must be numbers"):
+        parse_param("ctrl.kp=1_0:20:2")
