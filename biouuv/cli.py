@@ -9,6 +9,7 @@ traceback unless ``--debug``. Output into a closed pipe (``biouuv info X.fmu | h
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import sys
@@ -145,14 +146,22 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     for check in result.checks:
         mark = "PASS" if check.passed else ("FAIL" if check.required else "miss")
-        value = "n/a" if check.value is None else f"{check.value:.4g}"
         info = "" if check.required else " (reported, not required)"
-        _out(f"  {mark}  {check.name}: {check.metric} = {value} (limit {check.limit}){info}")
+        if check.value is None or math.isnan(check.value):
+            why = "no recorded sample in its window" if check.samples == 0 else "a NaN or Inf in its window"
+            _out(f"  {mark}  {check.name}: {check.metric} not evaluated: {why} (limit {check.limit}){info}")
+            continue
+        _out(f"  {mark}  {check.name}: {check.metric} = {check.value:.4g} (limit {check.limit}){info}")
     for warning in summary.get("warnings", [])[:10]:
         print(f"warning: {warning}", file=sys.stderr)
     if summary.get("error"):
         print(f"error: {summary['error']}", file=sys.stderr)
-    _out(f"results: {out / 'results.csv'}  summary: {out / 'summary.json'}")
+    written = [
+        f"{label}: {path}" for label, path in (("results", out / "results.csv"), ("summary", out / "summary.json"))
+    ]
+    if not (out / "results.csv").exists():  # the run failed before its first row
+        written.pop(0)
+    _out("  ".join(written))
     return result.exit_code
 
 

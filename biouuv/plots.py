@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from biouuv.cosim.recorder import read_results
+from biouuv.outputs import output_path
 from biouuv.scenario import PlotSpec
 
 MAX_PANELS = 8
@@ -48,7 +49,7 @@ def plot_results(
     data = read_results(out_dir / "results.csv")
     t = data["time"]
     every = _decimate(len(t))
-    plot_dir = out_dir / "plots"
+    plot_dir = output_path(out_dir, "plots")
     plot_dir.mkdir(exist_ok=True)
     written: list[Path] = []
 
@@ -73,7 +74,7 @@ def plot_results(
             suffix = f"_{part // MAX_PANELS + 1}" if len(items) > MAX_PANELS else ""
             fig.suptitle(f"{title}: {inst}{suffix}")
             fig.tight_layout()
-            path = plot_dir / f"{_safe(inst)}{suffix}.png"
+            path = output_path(out_dir, f"plots/{_safe(inst)}{suffix}.png")
             fig.savefig(path, dpi=90)
             plt.close(fig)
             written.append(path)
@@ -88,7 +89,7 @@ def plot_results(
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
         fig.tight_layout()
-        path = plot_dir / (spec.file or f"{_safe(spec.title)}.png")
+        path = output_path(out_dir, f"plots/{spec.file or _safe(spec.title) + '.png'}")
         fig.savefig(path, dpi=90)
         plt.close(fig)
         written.append(path)

@@ -27,6 +27,7 @@ from typing import Any
 
 import yaml
 
+from biouuv.outputs import plot_file_problem
 from biouuv.scalars import NumberError, number_problem, parse_number, short, yaml_1_2_numbers
 
 MAX_STEPS = 1e10  # base steps in one run
@@ -779,6 +780,8 @@ def _read_plots(r: _Reader, pl_list: LocatedList) -> list[PlotSpec]:
         pm = r.expect_map(item, key, line)
         r.expect_keys(pm, PLOT_KEYS, key, ("title", "signals"))
         p = {k: r.typed(pm, k, kind, key) for k, kind in PLOT_KEYS.items() if k in pm}
+        if "file" in p and (problem := plot_file_problem(p["file"])) is not None:
+            raise r.fail(problem, pm.key_lines["file"], f"{key}.file")
         sigs = p["signals"]
         for j, s in enumerate(sigs):
             r.signal(s, sigs.item_lines[j], f"{key}.signals[{j}]")

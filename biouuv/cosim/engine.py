@@ -18,6 +18,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
 import sys
 import time
 from collections.abc import Iterator
@@ -48,7 +50,8 @@ from biouuv.cosim.manipulators import EventManipulator
 from biouuv.cosim.observers import ChecksObserver, ProgressObserver, ResultsObserver, StatusObserver
 from biouuv.cosim.recorder import CsvRecorder
 from biouuv.cosim.summary import RetryLog, new_summary, package_versions, running_summary
-from biouuv.outputs import output_folder, write_json_atomic
+from biouuv.output_lock import OutputLock
+from biouuv.outputs import OutputWriteError, output_folder, output_path, write_json_atomic
 from biouuv.scenario import MAX_STEPS, Scenario
 
 __all__ = [
@@ -152,20 +155,43 @@ class Run:
         self.checks: list[Metric] = []
         self.exit_code = EXIT_SIM_FAILED
         self.t0 = 0.0
+        self.lock = OutputLock(self.out_dir)
+        self.summary_path = self.out_dir / "summary.json"
+        self.results_path = self.out_dir / "results.csv"
 
     def _make_instance(self, component: BoundComponent) -> Any:
         return guarded_instance(component, self.supervisor.watchdog, self.retries.record)
 
     def execute(self) -> RunResult:
         """Initialise, step, and write every output file (see the module docstring)."""
-        output_folder(self.out_dir)
-        self.summary = new_summary(self.system, self.events_applied, self.warnings, self.retries.entries)
-        with self.supervisor, self._freed():
-            outcome = self._initialise_and_step()
-            status, exit_code, checks = self._finish(outcome)
-        if self.options.plot and self.recorder is not None and self.recorder.rows_written > 1:
-            self._plot()
+        try:  # exit 2 before anything runs: a folder that is in use, read-only, full, or a file that escapes it
+            output_folder(self.out_dir)
+            self.summary_path = output_path(self.out_dir, "summary.json")
+            self.results_path = output_path(self.out_dir, "results.csv")
+            self.summary = new_summary(self.system, self.events_applied, self.warnings, self.retries.entries)
+            self.lock.reserve = summary_reserve(self.summary, self.system)
+            self.lock.acquire()
+        except BaseException:
+            self.system.close()
+            raise
+        try:
+            with self.supervisor, self._freed():
+                outcome = self._initialise_and_step()
+                status, exit_code, checks = self._finish(outcome)
+            disk_full = outcome.failure is not None and outcome.failure.get("status") == "write"
+            if self.options.plot and self.recorder is not None and self.recorder.rows_written > 1 and not disk_full:
+                self._plot()
+        finally:
+            self.lock.release()
         return RunResult(status, exit_code, self.out_dir, self.summary, checks)
+
+    def write_summary(self, summary: dict[str, Any]) -> None:
+        """Write ``summary.json`` atomically; on a full disk, release the lock's reserve and try once more."""
+        try:
+            write_json_atomic(self.summary_path, summary)
+        except OSError:
+            self.lock.release_reserve()
+            write_json_atomic(self.summary_path, summary)
 
     @contextmanager
     def _freed(self) -> Iterator[None]:
@@ -192,7 +218,10 @@ class Run:
             timing["step_s"] = time.perf_counter() - t_loop
             return completed(execution.interrupted, execution.time)
         except RUN_FAILURES as exc:
-            return outcome_of(exc, stage, execution.time, execution.interrupted, self.system)
+            t = execution.time
+            if isinstance(exc, OutputWriteError):  # the rows on disk end at the last one written
+                t = self.recorder.last_written if self.recorder and self.recorder.last_written is not None else t
+            return outcome_of(exc, stage, t, execution.interrupted, self.system)
         finally:
             self.phase = "finishing"
             if timing["step_s"] == 0.0 and execution.steps_done:
@@ -205,7 +234,7 @@ class Run:
         """The event manipulator and the observers of the run (after initialisation: they need the values)."""
         system, execution, options = self.system, self.execution, self.options
         exp, layout = system.experiment, execution.layout
-        recorder = self.recorder = CsvRecorder(self.out_dir / "results.csv", system.record)
+        recorder = self.recorder = CsvRecorder(self.results_path, system.record)
         execution.manipulators.append(
             EventManipulator(system, execution.nodes, execution.values, layout.slots, self.events_applied)
         )
@@ -228,7 +257,10 @@ class Run:
         assert self.recorder is not None
         self.recorder.flush()
         summary = running_summary(self.summary, steps, t, self.recorder.rows_written)
-        write_json_atomic(self.out_dir / "summary.json", summary)
+        try:
+            write_json_atomic(self.summary_path, summary)
+        except OSError as exc:
+            raise OutputWriteError(self.summary_path, exc) from None
 
     def _finish(self, outcome: Outcome) -> tuple[str, int, list[CheckResult]]:
         """Complete and write the summary (status, steps, checks, retries); returns the verdict."""
@@ -246,8 +278,16 @@ class Run:
         summary["failure"] = outcome.failure
         if outcome.failure is not None and outcome.failure.get("time") is None:
             outcome.failure["time"] = summary["time_reached"]
+        if outcome.failure is not None and outcome.failure.get("status") == "write":
+            summary["time_reached"] = outcome.failure["time"]  # the last row on disk
         self.retries.report(self.warnings)
-        write_json_atomic(self.out_dir / "summary.json", summary)
+        try:
+            self.write_summary(summary)
+        except OSError as exc:  # even the reserve did not make room: no summary rather than a stale one
+            with contextlib.suppress(OSError):
+                self.summary_path.unlink()
+            status, exit_code = "error", max(exit_code, EXIT_SIM_FAILED)
+            summary["status"], summary["error"] = status, f"cannot write {self.summary_path} ({exc.strerror})"
         self.exit_code = exit_code
         self.phase = "written"
         return status, exit_code, checks
@@ -264,7 +304,15 @@ class Run:
             summary["plots"] = [str(p) for p in drawn]
         except Exception as exc:
             self.warnings.append(f"plotting failed: {exc}")
-        write_json_atomic(self.out_dir / "summary.json", summary)
+        with contextlib.suppress(OSError):  # the summary written before the plots stays
+            self.write_summary(summary)
+
+
+def summary_reserve(summary: dict[str, Any], system: BoundSystem) -> int:
+    """Bytes of disk kept for the final ``summary.json`` (:mod:`biouuv.output_lock`): twice the summary as it
+    starts, plus room for each check's and event's entry and for the error and warnings."""
+    start = len(json.dumps(summary, default=str))
+    return 2 * start + 512 * (len(system.checks) + len(system.events)) + 8192
 
 
 class Simulation:

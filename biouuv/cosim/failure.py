@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 from biouuv.cosim.algorithms import LoopNotConvergedError
 from biouuv.cosim.fmu import FmuCallError, FmuError
 from biouuv.cosim.guards import SIGNAL_GRACE_S, CallInfo, Watchdog, hard_exit
-from biouuv.outputs import write_json_atomic
+from biouuv.outputs import OutputWriteError, write_json_atomic
 
 if TYPE_CHECKING:
     from biouuv.cosim.binding import BoundSystem
@@ -44,7 +44,7 @@ class NonFiniteOutputError(Exception):
 
 
 #: the exceptions that end a run with a summary (anything else is a bug in biouuv: it propagates)
-RUN_FAILURES = (FmuCallError, FmuError, NonFiniteOutputError, LoopNotConvergedError)
+RUN_FAILURES = (FmuCallError, FmuError, NonFiniteOutputError, LoopNotConvergedError, OutputWriteError)
 
 
 @dataclass
@@ -84,6 +84,13 @@ def outcome_of(exc: BaseException, stage: str, t: float, interrupted: int | None
             "message": exc.detail,
             "log": exc.log,
         }
+        return Outcome("error", EXIT_SIM_FAILED, error, failure)
+    if isinstance(exc, OutputWriteError):
+        failure = {"component": None, "time": t, "status": "write", "phase": "stepping", "message": str(exc), "log": []}
+        error = (
+            f"simulation stopped at t = {t:.9g} s: {exc}; the rows written before are kept whole "
+            "(free some space, or choose another --out, and run again)"
+        )
         return Outcome("error", EXIT_SIM_FAILED, error, failure)
     if isinstance(exc, LoopNotConvergedError):
         failure = {"component": None, "time": t, "status": "loop", "phase": "stepping", "message": str(exc), "log": []}
@@ -301,8 +308,8 @@ class Supervisor:
             summary["checks"] = [check.result().as_dict() for check in run.checks]
         run.retries.report(run.warnings)
         try:
-            write_json_atomic(run.out_dir / "summary.json", summary)
-        except Exception as exc:  # pragma: no cover - disk full or similar
+            run.write_summary(summary)
+        except Exception as exc:  # pragma: no cover - disk full even after releasing the reserve
             print(f"error: cannot write {run.out_dir / 'summary.json'}: {exc}", file=sys.stderr)
 
     def _kill_workers(self) -> None:

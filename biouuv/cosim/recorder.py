@@ -1,25 +1,31 @@
-"""Streamed results: ``results.csv`` written in blocks while the run goes (an observer of the loop).
+"""Streamed results: ``results.csv`` written row by row while the run goes (an observer of the loop).
 
-Rows are buffered in a preallocated numpy block; a full block is formatted, written and flushed, so the
-file on disk always holds every row up to the last completed block, and memory does not grow with the
-run's length. Numbers are written with Python's shortest round-trip ``repr``, so the same run gives a
-byte-identical file. Block listeners (the checks) receive each block as arrays before it is written.
+Each row is written to the operating system as soon as its communication point is complete (one
+``write``), so whatever ends the process — a crash or ``os._exit`` inside an in-process FMU, SIGKILL — the
+file holds every row up to the last completed point. A write that fails (a full disk, a file-size limit) is
+undone to the last whole row (``ftruncate``) and raised as :class:`~biouuv.outputs.OutputWriteError`: the
+file never ends in half a row. Numbers are written with Python's shortest round-trip ``repr``, so the same
+run gives a byte-identical file.
 
-Rows are appended only for completed communication points, so after a failure the file holds every
-recorded row up to the last good one. A flush holds a lock: the watchdog thread may flush what is
-buffered while the main thread is stuck inside an FMU (:meth:`CsvRecorder.flush` is safe to call from
-there; :meth:`append` is only ever called by the stepping loop).
+Rows are also buffered in a preallocated numpy block for the block listeners (the checks), which receive
+each block as arrays; memory does not grow with the run's length. A flush (handing the buffered rows to the
+listeners) holds a lock: the watchdog thread may flush while the main thread is stuck inside an FMU
+(:meth:`CsvRecorder.flush` is safe to call from there; :meth:`append` is only ever called by the stepping
+loop).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import os
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
+
+from biouuv.outputs import OutputWriteError
 
 BlockListener = Callable[[np.ndarray, np.ndarray], None]  # (times, block[rows, columns])
 
@@ -41,39 +47,60 @@ class CsvRecorder:
         self._pending_block: list[np.ndarray] = []
         self._pending_rows = 0
         self._lock = threading.Lock()
+        self._size = 0  # bytes of whole rows on disk
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "w", encoding="utf-8", newline="")  # noqa: SIM115 - closed in close()
+        try:
+            self._fd: int | None = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise OutputWriteError(self.path, exc) from None
         header = io.StringIO()
         csv.writer(header, lineterminator="\n").writerow(["time", *self.columns])
-        self._file.write(header.getvalue())
-        self._file.flush()
+        self._write(header.getvalue().encode("utf-8"))
+
+    @property
+    def closed(self) -> bool:
+        return self._fd is None
+
+    def _write(self, data: bytes) -> None:
+        """Write ``data`` whole, or undo it to the last whole row and raise OutputWriteError."""
+        fd = self._fd
+        if fd is None:
+            return
+        view = memoryview(data)
+        try:
+            while view:
+                view = view[os.write(fd, view) :]
+        except OSError as exc:
+            try:
+                os.ftruncate(fd, self._size)
+                os.lseek(fd, self._size, os.SEEK_SET)
+            except OSError:  # pragma: no cover - the file is gone or the disk is read-only now
+                pass
+            raise OutputWriteError(self.path, exc) from None
+        self._size += len(data)
 
     def append(self, t: float, row: Sequence[float]) -> None:
-        """Buffer one row (``row`` in column order)."""
-        i = self.rows
-        self.times[i] = t
-        self.block[i] = row
-        self.rows = i + 1
-        self.last_time = t
+        """Write one row (``row`` in column order) and buffer it for the listeners."""
+        with self._lock:
+            i = self.rows
+            self.times[i] = t
+            self.block[i] = row
+            values = self.block[i].tolist()
+            text = repr(float(t)) + ("," + ",".join(map(repr, values)) if values else "") + "\n"
+            self._write(text.encode("ascii"))  # raises before the row counts: it is not on disk
+            self.rows = i + 1
+            self.rows_written += 1
+            self.last_time = self.last_written = float(t)
         if self.rows == len(self.times):
             self.flush()
 
     def flush(self) -> None:
-        """Hand the buffered rows to the listeners, then write and flush them (to the OS)."""
+        """Hand the buffered rows (already on disk) to the listeners."""
         with self._lock:
             n = self.rows
-            if n == 0 or self._file.closed:
+            if n == 0:
                 return
-            times, block = self.times[:n], self.block[:n]
-            self._feed_listeners(times, block, final=False)
-            text = "".join(
-                repr(float(t)) + "," + ",".join(map(repr, r)) + "\n" if len(r) else repr(float(t)) + "\n"
-                for t, r in zip(times.tolist(), block.tolist(), strict=True)
-            )
-            self._file.write(text)
-            self._file.flush()
-            self.rows_written += n
-            self.last_written = float(times[-1])
+            self._feed_listeners(self.times[:n], self.block[:n], final=False)
             self.rows = 0
 
     def _feed_listeners(self, times: np.ndarray, block: np.ndarray, final: bool) -> None:
@@ -98,14 +125,15 @@ class CsvRecorder:
             self._pending_rows = len(all_times) - take
 
     def close(self) -> None:
-        """Flush what is buffered and close the file (safe to call twice)."""
-        if self._file.closed:
+        """Hand the last rows to the listeners and close the file (safe to call twice)."""
+        if self._fd is None:
             return
         try:
             self.flush()
             self._feed_listeners(self.times[:0], self.block[:0], final=True)
         finally:
-            self._file.close()
+            os.close(self._fd)
+            self._fd = None
 
 
 def read_results(path: Path, columns: Sequence[str] | None = None) -> dict[str, np.ndarray]:
