@@ -136,3 +136,16 @@ def check_model_description_xml(path: Path, archive: Path) -> None:
     if not path.is_file():
         raise ArchiveError(f"{archive}: no modelDescription.xml at the top of the archive — not an FMU")
     check_xml_text(path.read_bytes(), f"{archive}: modelDescription.xml")
+
+
+def unsupported_fmi_version(path: Path) -> str | None:
+    """``FMI x is not supported …`` when the model description ``path`` declares an FMI version other than
+    2.0 and 3.0 (read before fmpy parses the file: an FMI 1.0 description is laid out differently), else None."""
+    from lxml import etree
+
+    version = (
+        etree.parse(str(path), etree.XMLParser(resolve_entities=False, no_network=True)).getroot().get("fmiVersion")
+    )
+    if str(version).split(".")[0] in ("2", "3"):
+        return None
+    return f"FMI {version or '(no fmiVersion)'} is not supported (FMI 2.0 and 3.0 are)"

@@ -31,6 +31,11 @@ from biouuv.outputs import plot_file_problem
 from biouuv.scalars import NumberError, number_problem, parse_number, short, yaml_1_2_numbers
 
 MAX_STEPS = 1e10  # base steps in one run
+#: the largest scenario file read (YAML is parsed in pure Python: about 1 MB in 10 s); longer lists of values
+#: over time belong in an FMU (a trajectory or a table component)
+MAX_SCENARIO_BYTES = 1 << 20
+MAX_ENTRIES = 10_000  # items of one list (events, connections, checks, plots, record) or one mapping
+MIN_STEP_ULPS = 1000  # a step spans at least this many floating-point spacings of the run's times
 TOP_LEVEL_KEYS = {
     "name": "str",
     "description": "str",
@@ -338,12 +343,20 @@ class _Reader:
     def expect_map(self, value: Any, key: str, line: int | None) -> Located:
         if not isinstance(value, dict):
             raise self.fail(f"expected a mapping (key: value), found {_describe(value)}", line, key)
+        self.expect_size(value, key, line)
         return value  # type: ignore[return-value]
 
     def expect_list(self, value: Any, key: str, line: int | None) -> LocatedList:
         if not isinstance(value, list):
             raise self.fail(f"expected a list, found {_describe(value)}", line, key)
+        self.expect_size(value, key, line)
         return value  # type: ignore[return-value]
+
+    def expect_size(self, value: Any, key: str, line: int | None) -> None:
+        if len(value) > MAX_ENTRIES:
+            raise self.fail(
+                f"{len(value)} entries, more than the {MAX_ENTRIES} one list or mapping may have", line, key
+            )
 
     def expect_keys(self, mapping: Located, allowed: dict[str, str], key: str, required: tuple[str, ...] = ()) -> None:
         for name in mapping:
@@ -385,6 +398,8 @@ class _Reader:
                 "pair": "a list of two numbers [lo, hi]",
             }[kind]
             raise self.fail(f"expected {expected}, found {_describe(value)}", line, path)
+        if kind in ("map", "list"):
+            self.expect_size(value, path, line)
         numbers = (
             value if kind == "pair" else [value] if kind in ("number", "ref") and not isinstance(value, str) else []
         )
@@ -492,6 +507,13 @@ def experiment_problem(start: float, stop: float, step: float) -> tuple[str, str
         )
     if round(n_steps) < 1:
         return "step", f"the step {step:g} s is longer than the experiment ({start:g} to {stop:g} s)"
+    spacing = math.ulp(max(abs(start), abs(stop)))
+    if step < MIN_STEP_ULPS * spacing:
+        return "step", (
+            f"the step {step:g} s is below the time resolution of the run: near t = {max(abs(start), abs(stop)):g} s "
+            f"floating-point times are {spacing:.3g} s apart, and a step must span at least {MIN_STEP_ULPS} of them "
+            f"({MIN_STEP_ULPS * spacing:.3g} s); use a longer step or a start time nearer 0"
+        )
     return None
 
 
@@ -499,6 +521,13 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
     """Read and validate a scenario file; ``overrides`` are ``INSTANCE.VAR=VALUE`` strings (``--set``)."""
     path = Path(path)
     try:
+        size = path.stat().st_size if path.is_file() else 0
+        if size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(
+                f"the scenario file has {size} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have "
+                "(long schedules of values belong in an FMU: a trajectory or table component)",
+                path,
+            )
         raw_bytes = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(f"cannot read the scenario file ({exc.strerror})", path) from None
@@ -516,8 +545,13 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
     name = values["name"]
     if not name.strip():
         raise r.fail("must not be empty", top.key_lines["name"], "name")
-    if not re.match(r"^[A-Za-z0-9_.\-]+$", name):
-        raise r.fail(f"'{name}' may contain only letters, digits, '_', '-' and '.'", top.key_lines["name"], "name")
+    if not re.match(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$", name):
+        raise r.fail(
+            f"'{name}' may contain only letters, digits, '_', '-' and '.', and starts with a letter, digit or '_' "
+            "(it names the results folder)",
+            top.key_lines["name"],
+            "name",
+        )
     exp = _read_experiment(r, top["experiment"])
     r.components = _read_components(r, top["components"], top.key_lines["components"], exp["step"])
     connections = _read_connections(r, top.get("connections", LocatedList()))
@@ -568,8 +602,8 @@ def _read_experiment(r: _Reader, exp: Located) -> dict[str, Any]:
     problem = experiment_problem(start, stop, step)
     if problem is not None:
         which, message = problem
-        key = "stop" if which == "stop" else "step"
-        raise r.fail(message, exp.key_lines[key], f"experiment.{key}")
+        key = {"stop": "stop", "step": "step"}.get(which, "")  # "grid": the stop, the step or both
+        raise r.fail(message, exp.key_lines.get(key, exp.line), f"experiment.{key}" if key else "experiment")
     from biouuv.cosim.algorithms import DEFAULT_ALGORITHM, unknown_algorithm
 
     algorithm = e.get("algorithm", DEFAULT_ALGORITHM)

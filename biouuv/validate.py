@@ -7,7 +7,7 @@ Reported problems (each one line):
 - a Real variable without a ``unit``;
 - an output without explicit ``dependencies`` (masters must then assume it depends on every input,
   which invents algebraic loops);
-- not a co-simulation FMU.
+- an FMI version other than 2.0 and 3.0 (FMI 1.0 is not supported), not a co-simulation FMU.
 Notes (not problems): no FMU state support (no rollback, no Discard retry), fixed communication step.
 """
 
@@ -19,7 +19,7 @@ from pathlib import Path
 from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
 
-from biouuv.archive import ArchiveError, check_model_description_xml, safe_extract
+from biouuv.archive import ArchiveError, check_model_description_xml, safe_extract, unsupported_fmi_version
 
 
 def validate(path: Path) -> tuple[list[str], list[str]]:
@@ -35,6 +35,8 @@ def validate(path: Path) -> tuple[list[str], list[str]]:
             check_model_description_xml(Path(tmp) / "modelDescription.xml", path)
         except ArchiveError as exc:
             return [str(exc)], []
+        if (problem := unsupported_fmi_version(Path(tmp) / "modelDescription.xml")) is not None:
+            return [problem], []  # run and info refuse it too
         try:
             problems.extend(str(p).strip() for p in validate_fmu(str(path)))
         except Exception as exc:

@@ -19,7 +19,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.model_description import ModelDescription, read_model_description
 
 from biouuv import units
-from biouuv.archive import ArchiveError, check_model_description_xml, safe_extract
+from biouuv.archive import ArchiveError, check_model_description_xml, safe_extract, unsupported_fmi_version
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
 REAL_TYPES = ("Real", "Float64", "Float32")
@@ -92,6 +92,46 @@ class VariableInfo:
         return self.causality == "parameter" and self.variability == "tunable"
 
 
+def missing_file(path: Path, what: str) -> str:
+    """Why ``path`` cannot be read as a ``what``: it does not exist, or it is no regular file."""
+    try:
+        exists = path.exists()
+    except (OSError, ValueError):
+        exists = False
+    return f"{what} not found: {path}" if not exists else f"{path} is not a regular file (a folder, a device, a pipe)"
+
+
+def model_description_problem(model: ModelDescription, xml_path: Path) -> str | None:
+    """The first thing wrong in a model description that fmpy reads without complaint, or None: no GUID
+    (instantiation token), a variable name used twice or holding a control character (a newline would split
+    the results header), a ModelStructure ``index`` outside 1..n (fmpy would take index 0 for the last
+    variable)."""
+    if not model.guid:
+        token = "guid" if str(model.fmiVersion).startswith("2") else "instantiationToken"
+        return f"modelDescription.xml has no {token} attribute (the FMU cannot be instantiated without it)"
+    seen: set[str] = set()
+    for var in model.modelVariables:
+        if var.name in seen:
+            return f"modelDescription.xml declares the variable '{var.name}' twice (names must be unique)"
+        if any(ord(c) < 32 or ord(c) == 127 for c in var.name):
+            return f"the variable name {var.name!r} contains a control character"
+        seen.add(var.name)
+    if str(model.fmiVersion).startswith("2"):
+        from lxml import etree
+
+        n = len(model.modelVariables)
+        root = etree.parse(str(xml_path), etree.XMLParser(resolve_entities=False, no_network=True)).getroot()
+        for el in root.iterfind("ModelStructure/*/Unknown"):
+            indices = [el.get("index", ""), *(el.get("dependencies") or "").split()]
+            for text in indices:
+                if not (text.isdigit() and 1 <= int(text) <= n):
+                    return (
+                        f"line {el.sourceline}: ModelStructure index '{text}' is not a variable "
+                        f"(indices count the ModelVariables from 1 to {n})"
+                    )
+    return None
+
+
 def _fold_type(fmi_type: str) -> str:
     if fmi_type in REAL_TYPES:
         return "Real"
@@ -144,7 +184,7 @@ class FmuDescription:
         :class:`FmuError` with a clear message."""
         path = Path(path)
         if not path.is_file():
-            raise FmuError(f"FMU file not found: {path}")
+            raise FmuError(missing_file(path, "FMU file"))
         try:
             with open(path, "rb") as fh:
                 digest = hashlib.file_digest(fh, "sha256").hexdigest()  # in chunks: the file may be huge
@@ -155,6 +195,8 @@ class FmuDescription:
         try:
             safe_extract(path, unzip_dir)
             check_model_description_xml(unzip_dir / "modelDescription.xml", path)
+            if (problem := unsupported_fmi_version(unzip_dir / "modelDescription.xml")) is not None:
+                raise FmuError(f"{path}: {problem}")
             return cls.from_directory(path, unzip_dir, digest, tmp)
         except ArchiveError as exc:
             tmp.cleanup()
@@ -180,6 +222,8 @@ class FmuDescription:
             fmi_major = 0
         if fmi_major not in (2, 3):
             raise FmuError(f"{path}: FMI {model.fmiVersion} is not supported (FMI 2.0 and 3.0 are)")
+        if (problem := model_description_problem(model, Path(unzip_dir) / "modelDescription.xml")) is not None:
+            raise FmuError(f"{path}: {problem}")
         unit_table = {u.name: u for u in (model.unitDefinitions or [])}
         variables: dict[str, VariableInfo] = {}
         for var in model.modelVariables:

@@ -12,7 +12,7 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
-from biouuv.cosim.fmu import FmuDescription, FmuError
+from biouuv.cosim.fmu import FmuDescription, FmuError, missing_file
 from biouuv.scenario import Scenario, did_you_mean
 
 
@@ -48,7 +48,7 @@ def resolve_fmu_paths(
             if not path.is_absolute():
                 path = scenario.path.parent / path
             if not _is_file(path):
-                raise scenario.error(f"FMU file not found: {path}", comp.line, key)
+                raise scenario.error(missing_file(path, "FMU file"), comp.line, key)
             paths[name] = path.resolve()
             continue
         if components is None:

@@ -281,4 +281,4 @@ def test_a_folder_named_like_an_fmu(tmp_path, capsys):
     (tmp_path / "Dir.fmu").mkdir()
     text = f"name: m\nexperiment: {{stop: 1, step: 0.1}}\ncomponents:\n  d: {{fmu: {tmp_path / 'Dir.fmu'}}}\n"
     code, err = _run(tmp_path, text, capsys)
-    _assert_clean(code, err, ["FMU file not found"])
+    _assert_clean(code, err, ["Dir.fmu is not a regular file"])  # not "FMU file not found" (issue 14, defect 13)
