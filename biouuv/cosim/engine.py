@@ -223,7 +223,7 @@ class Run:
                 t = self.recorder.last_written if self.recorder and self.recorder.last_written is not None else t
             return outcome_of(exc, stage, t, execution.interrupted, self.system)
         finally:
-            self.phase = "finishing"
+            self.supervisor.finishing()
             if timing["step_s"] == 0.0 and execution.steps_done:
                 timing["step_s"] = time.perf_counter() - self.t0 - timing["init_s"]
             execution.close_observers()

@@ -193,6 +193,13 @@ class Supervisor:
         for signum, handler in self._previous.items():
             signal.signal(signum, handler)
 
+    def finishing(self) -> None:
+        """The main thread is finishing the run itself: from now on the watchdog's emergency exit stands down.
+        When an emergency exit is already under way this blocks until it ends the process, so its summary
+        (an interrupted run, say) is not overwritten by what the main thread saw next (the worker it killed)."""
+        with self._lock:
+            self.run.phase = "finishing"
+
     def _on_signal(self, signum: int, frame: Any) -> None:
         self.run.execution.interrupted = signum
 

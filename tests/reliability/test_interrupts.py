@@ -102,6 +102,27 @@ def test_signal_while_an_fmu_hangs_is_answered(fmu_dir, tmp_path):
     assert_rows_until(out, 0.49, 0.01)
 
 
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signal_while_an_isolated_fmu_hangs(signum, code, fmu_dir, tmp_path):
+    """Issue 14 defect 7: the same with the hanging component isolated. The watchdog writes the summary
+    (interrupted) and kills the worker; the main thread, woken by the dead worker, must not overwrite it
+    with 'crashed … killed by SIGKILL … the master is unharmed'."""
+    proc, out = _start(tmp_path, HANG.replace("fail_time: 0.5}", "fail_time: 0.5}, isolate: true"))
+    deadline = time.monotonic() + 30
+    while not (out / "results.csv").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.5)  # well inside the hang at t = 0.49 s
+    proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == code, stderr
+    summary = summary_of(out)
+    assert summary["status"] == "interrupted", summary
+    assert summary["failure"] is None
+    assert "SIGKILL" not in json.dumps(summary)
+    assert "interrupted by" in stderr
+    assert_rows_until(out, 0.49, 0.01)
+
+
 def test_a_reader_never_sees_a_half_written_summary(fmu_dir, tmp_path):
     """The run rewrites summary.json (status "running") at every progress tick here; a reader polling it
     all along only ever parses complete JSON."""
