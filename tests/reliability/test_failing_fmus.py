@@ -8,6 +8,7 @@ results.csv holds every communication point up to the last good one — and noth
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -226,3 +227,57 @@ def test_error_at_initialisation_exits_2_with_a_summary(crasher, fmu_dir, tmp_pa
     summary = summary_of(out)
     assert summary["status"] == "error" and summary["failure"]["phase"] == "initialisation"
     assert not (out / "results.csv").exists()
+
+
+EXIT_FMU_SOURCE = '''
+import os
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Real
+
+
+class Exiter(Fmi2Slave):
+    """A bare pythonfmu FMU that ends the whole process with os._exit(9) at t = 0.5 s."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.y = 0.0
+        self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+    def do_step(self, current_time, step_size):
+        if current_time + step_size > 0.5 + 1e-12:
+            os._exit(9)
+        self.y = current_time + step_size
+        return True
+'''
+
+
+def _rows_on_disk(out):
+    raw = (out / "results.csv").read_text()
+    assert raw.endswith("\n")
+    lines = raw.splitlines()[1:]
+    assert all(len(line.split(",")) == len(lines[0].split(",")) for line in lines)
+    return [float(line.split(",")[0]) for line in lines]
+
+
+def test_an_in_process_crash_keeps_every_row_before_it(crasher, fmu_dir, tmp_path):
+    """Issue 14 defect 12: the master dies with an in-process FMU (SIGSEGV: 139), but every row up to the
+    last completed communication point is on disk (it was those of the last 512-row block)."""
+    result, out = run_scenario_text(tmp_path, _crasher(crasher, 0, step=0.001))
+    assert result.returncode == -11, result.stderr
+    times = _rows_on_disk(out)
+    assert len(times) == 501 and times[-1] == pytest.approx(0.5)  # the step from 0.5 s crashed
+
+
+def test_os_exit_in_an_in_process_fmu(tmp_path):
+    """Issue 14 defect 12: an FMU that calls os._exit(9) ends the master with exit 9 (nothing of the master
+    runs after it: no message), with every row up to the last completed communication point on disk."""
+    from pythonfmu.builder import FmuBuilder
+
+    script = tmp_path / "Exiter.py"
+    script.write_text(EXIT_FMU_SOURCE)
+    fmu = Path(FmuBuilder.build_FMU(script, dest=tmp_path))
+    text = f"name: exiter\nexperiment: {{stop: 1.0, step: 0.01}}\ncomponents:\n  e: {{fmu: {fmu}}}\n"
+    result, out = run_scenario_text(tmp_path, text)
+    assert result.returncode == 9, result.stderr
+    times = _rows_on_disk(out)
+    assert len(times) == 51 and times[-1] == pytest.approx(0.5)  # the step from 0.5 s exited
