@@ -154,3 +154,26 @@ def test_validate_refuses_fmi_1(fmu_dir, tmp_path, capsys):
     assert "FMI 1.0 is not supported" in out and "clean" not in out
     assert main(["info", str(fmu)]) == 2
     assert "FMI 1.0 is not supported" in capsys.readouterr().err
+
+
+def test_a_check_without_samples_says_so(fmu_dir, tmp_path, capsys):
+    """Defect 13: a check whose window holds no row printed ``nan``; it now fails saying why."""
+    text = GOOD + "checks:\n  - {name: late, signal: plant.x, after: 5.0, max_abs: 1.0}\n"
+    path = tmp_path / "demo.yaml"
+    path.write_text(text)
+    code = main(["run", str(path), "--out", str(tmp_path / "out"), "--no-plot", "--no-build", "--no-progress"])
+    out = capsys.readouterr().out
+    assert code == 1
+    assert "FAIL  late: max_abs not evaluated: no recorded sample in its window" in out
+    assert "nan" not in out
+
+
+def test_the_readme_does_not_call_isolation_a_guard_for_untrusted_fmus():
+    """Defect 15: the README warned that isolation is no sandbox, then advised it for untrusted FMUs."""
+    import re
+
+    from support import ROOT
+
+    text = (ROOT / "README.md").read_text()
+    assert not re.search(r"isolate: true`? for untrusted", text)
+    assert "it is not a sandbox" in text
