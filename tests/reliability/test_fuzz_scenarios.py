@@ -1,11 +1,16 @@
 """Property-based tests: mutated scenarios never crash the master.
 
 Starting from a valid scenario, hypothesis deletes and renames keys, replaces values by values of other
-types (and by random numbers, NaN, infinities), truncates the text and inserts garbage. Whatever comes
-out, ``biouuv run`` must end with an error message or a result — never a traceback or an internal error:
-exit 2 for anything found before stepping, 0/1 for a run that went through. A mutation can make a valid
-but unstable model (m = 1e-300); such a run may fail while stepping, which must then be exit 3 with the
-failure recorded in summary.json. Runs longer than a few thousand steps are only prepared (``--plan``).
+types (and by random numbers of any size, NaN, infinities), truncates the text and inserts garbage. Whatever
+comes out, ``biouuv run`` must end with an error message or a result — never a traceback or an internal
+error (exit 4): exit 2 for anything found before stepping, 0/1 for a run that went through. A mutation can
+make a valid but unstable model (m = 1e-300); such a run may fail while stepping, which must then be exit 3
+with the failure recorded in summary.json. Runs longer than a few thousand steps are only prepared
+(``--plan``); a scenario with a ``timeout`` runs in a subprocess (an in-process timeout ends the process).
+
+A mutation whose last change can only be caught at load time must give exit 2 exactly: a value replaced by
+one of another type where the schema takes one type, a number no float holds (NaN, ±Inf, an integer beyond
+±1.8e308), a key renamed to an unknown one in a map whose keys the schema lists.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ from typing import Any
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from reliability_support import cli
 
 from biouuv.cli import main
 from biouuv.scenario import ScenarioError, load_scenario
@@ -57,12 +63,14 @@ SETTINGS = settings(
 scalars = st.one_of(
     st.none(),
     st.booleans(),
-    st.integers(min_value=-(10**20), max_value=10**20),
+    st.integers(),
+    st.sampled_from([10**400, -(10**400), 2**31, 2**32 + 1, -(2**31) - 1, 2**63, 10**20]),
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([0, -1, 1e-300, 1e300, 0.0, -0.0, 1e-9]),
     st.text(max_size=12),
     st.sampled_from(["plant.x", "ctrl.u", "plant", "MassSpringDamper", "jacobi", "x -> y", "[*]", "a.b.c"]),
     st.sampled_from(["a\x00b", "x" * 300, "../../x.fmu", "/dev/null", "/", ".", "plant.q[*]", "~/x.fmu", "ümlaut"]),
+    st.sampled_from(["1:30", "1e-3", "..", "../../victim.pdf", "noext", "x\ny"]),
 )
 values = st.recursive(
     scalars,
@@ -89,10 +97,49 @@ def _parent(data: Any, path: tuple) -> Any:
     return data
 
 
+#: maps whose keys the schema lists (an unknown key there is refused at load time), by their path's shape
+_SCHEMA_MAPS = ((), ("experiment",), ("components", None), ("checks", None), ("events", None), ("plots", None))
+#: values the schema takes in more than one type (a number or a signal; 'a.x -> b.y' or {from, to})
+_EITHER_TYPE = ("reference",)
+
+
+def _kind(value: Any) -> str:
+    if value is None or isinstance(value, bool):
+        return repr(value) if value is None else "bool"
+    if isinstance(value, (int, float)):
+        return "number"
+    return type(value).__name__
+
+
+def _unholdable(value: Any) -> bool:
+    """``value`` holds a number no float can (NaN, ±Inf, an integer beyond ±1.8e308)."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, float):
+        return not math.isfinite(value)
+    if isinstance(value, int):
+        return abs(value) > 1.8e308
+    if isinstance(value, list):
+        return any(_unholdable(v) for v in value)
+    if isinstance(value, dict):
+        return any(_unholdable(v) for v in value.values())
+    return False
+
+
+def _in_schema_map(path: tuple) -> bool:
+    parent = path[:-1]
+    return any(
+        len(parent) == len(shape) and all(s is None or s == p for s, p in zip(shape, parent, strict=True))
+        for shape in _SCHEMA_MAPS
+    )
+
+
 @st.composite
-def structural_mutation(draw) -> str:
-    """Delete a key or item, rename a key, or replace a value (1–3 times), then write the YAML back."""
+def structural_mutation(draw) -> tuple[str, bool]:
+    """Delete a key or item, rename a key, or replace a value (1–3 times), then write the YAML back; also
+    whether the last change must be refused at load time (see the module docstring)."""
     data = copy.deepcopy(BASE_DATA)
+    refuse = False
     for _ in range(draw(st.integers(1, 3))):
         paths = _paths(data)
         if not paths:
@@ -100,14 +147,26 @@ def structural_mutation(draw) -> str:
         path = draw(st.sampled_from(paths))
         parent, last = _parent(data, path), path[-1]
         op = draw(st.sampled_from(["delete", "rename", "replace", "replace"]))
+        refuse = False
         if op == "delete":
             del parent[last]
         elif op == "rename" and isinstance(parent, dict):
-            new = draw(st.one_of(st.text(min_size=1, max_size=10), st.just(str(last)[:-1] or "x"), st.just(f"{last}s")))
+            new = draw(
+                st.one_of(
+                    st.text(min_size=1, max_size=10),
+                    st.just(str(last)[:-1] or "x"),
+                    st.just(f"{last}s"),
+                    st.just("timeout"),
+                )
+            )
+            refuse = new == f"{last}s" and new not in parent and _in_schema_map(path)
             parent[new] = parent.pop(last)
         else:
-            parent[last] = draw(values)
-    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+            old = parent[last]
+            parent[last] = value = draw(values)
+            either = last in _EITHER_TYPE or (len(path) == 2 and path[0] == "connections")
+            refuse = _unholdable(value) or (_kind(value) != _kind(old) and not either)
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True), refuse
 
 
 @st.composite
@@ -130,10 +189,8 @@ def text_mutation(draw) -> str:
     return "".join(lines[: i + 1] + lines[i:])
 
 
-def _check(text: str) -> None:
-    """Run the mutated scenario as the CLI does; assert a clean outcome."""
-    if "timeout" in text:  # an in-process timeout ends the process (by design): not in this process
-        return
+def _check(text: str, must_refuse: bool = False) -> None:
+    """Run the mutated scenario as the CLI does; assert a clean outcome (exit 2 when ``must_refuse``)."""
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "fuzz.yaml"
         path.write_text(text, encoding="utf-8")
@@ -149,18 +206,28 @@ def _check(text: str) -> None:
             pass
         if not full_run:
             args.append("--plan")
-        err = io.StringIO()
-        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-            code = main(args)
-        message = err.getvalue()
+        if "timeout" in text:  # an in-process timeout ends its process (by design): not this one
+            result = cli(*args, timeout=120)
+            code, message = result.returncode, result.stderr
+        else:
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+                code = main(args)
+            message = err.getvalue()
         assert "Traceback" not in message and "internal error" not in message, (text, message)
         assert code in (0, 1, 2, 3), (code, text, message)
+        if must_refuse:
+            assert code == 2, ("a load-time problem was not refused", code, text, message)
         if code == 2:
             assert message.startswith("error: "), (text, message)
+            assert not (out / "results.csv").exists()
         if code == 3:  # stepping failed (e.g. a mutation made the model blow up): recorded, not a crash
             summary = json.loads((out / "summary.json").read_text())
             assert summary["failure"] is not None and summary["status"] == "error", summary
-            assert summary["failure"]["status"] in ("nonfinite", "loop", "discard", "error"), summary["failure"]
+            assert summary["failure"]["status"] in ("nonfinite", "loop", "discard", "error", "timeout"), summary
+        if code in (0, 1) and full_run:  # the verdict on disk matches the exit code
+            summary = json.loads((out / "summary.json").read_text())
+            assert summary["status"] == ("ok" if code == 0 else "check_failed"), summary
 
 
 def test_the_base_scenario_is_valid(fmu_dir):
@@ -176,9 +243,9 @@ def load_scenario_text(text: str):
 
 
 @SETTINGS
-@given(text=structural_mutation())
-def test_structural_mutations_never_crash(fmu_dir, text):
-    _check(text)
+@given(mutation=structural_mutation())
+def test_structural_mutations_never_crash(fmu_dir, mutation):
+    _check(*mutation)
 
 
 @SETTINGS
@@ -194,3 +261,17 @@ def test_random_parameter_values_run_or_fail_cleanly(fmu_dir, key, value):
     target = "ctrl" if key == "kp" else "plant"
     data["components"][target]["parameters"][key] = value
     _check(yaml.safe_dump(data, sort_keys=False))
+
+
+@settings(max_examples=30, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@given(
+    place=st.sampled_from([("experiment", "stop"), ("experiment", "step"), ("components", "plant", "parameters", "m")]),
+    value=st.one_of(
+        st.integers(min_value=10**309), st.integers(max_value=-(10**309)), st.sampled_from([math.nan, math.inf])
+    ),
+)
+def test_numbers_no_float_holds_are_refused_at_load(fmu_dir, place, value):
+    """An out-of-range number anywhere is a load-time error: exit 2 exactly (was OverflowError, exit 4)."""
+    data = copy.deepcopy(BASE_DATA)
+    _parent(data, place)[place[-1]] = value
+    _check(yaml.safe_dump(data, sort_keys=False), must_refuse=True)
