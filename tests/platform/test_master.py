@@ -228,7 +228,13 @@ def test_set_override_and_stop_time(fmu_dir, tmp_path, capsys):
     )
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["steps"] == 2000 and summary["stop"] == 2.0
-    assert code in (0, 1)
+    # the verdict: 'settles' looks at t ≥ 8 s, which a 2 s run never records, so it fails for want of samples
+    # (exit 1), while the overshoot (from the step at 1 s) and the effort are evaluated
+    assert code == 1 and summary["status"] == "check_failed"
+    checks = {c["name"]: c for c in summary["checks"]}
+    assert not checks["settles"]["passed"] and checks["settles"]["samples"] == 0
+    assert checks["overshoot"]["samples"] == 1001 and checks["effort"]["samples"] == 2001
+    assert "FAIL  settles: max_abs_error not evaluated: no recorded sample in its window" in capsys.readouterr().out
 
 
 def test_check_values_do_not_depend_on_when_results_are_flushed(tmp_path):

@@ -203,4 +203,9 @@ def test_xml_checks_cannot_be_dodged_by_encoding_or_case(xml):
 
 
 def test_plain_utf8_xml_with_a_bom_passes():
-    check_xml_text(b'\xef\xbb\xbf<?xml version="1.0" encoding="utf-8"?><fmiModelDescription/>', "md")
+    """A BOM is allowed (and looked past): the same document passes, and with a DTD after the BOM it is still
+    refused — the check reads the text behind the BOM rather than skipping files that start with one."""
+    head = b'\xef\xbb\xbf<?xml version="1.0" encoding="utf-8"?>'
+    assert check_xml_text(head + b"<fmiModelDescription/>", "md") is None
+    with pytest.raises(ArchiveError, match="md: refused"):
+        check_xml_text(head + b"<!DOCTYPE x [<!ENTITY a 'b'>]><fmiModelDescription/>", "md")
