@@ -47,7 +47,8 @@ PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 
 def output_path(folder: Path, name: str | Path, flag: str = "--out") -> Path:
     """``folder / name`` for a file biouuv writes, or a ScenarioError (exit 2) naming ``flag`` when that path
-    (with every symbolic link followed) lies outside ``folder``."""
+    (with every symbolic link followed) lies outside ``folder``, or exists as something other than a regular
+    file or a folder (a FIFO, a device)."""
     from biouuv.scenario import ScenarioError
 
     path = Path(folder) / name
@@ -57,6 +58,8 @@ def output_path(folder: Path, name: str | Path, flag: str = "--out") -> Path:
         raise ScenarioError(f"cannot write {path} ({exc})", flag) from None
     if not inside:
         raise ScenarioError(f"refused to write {path}: it lies outside the results folder {folder}", flag)
+    if path.exists() and not (path.is_file() or path.is_dir()):  # a FIFO would block the run, a device…
+        raise ScenarioError(f"refused to write {path}: it exists and is not a regular file", flag)
     return path
 
 

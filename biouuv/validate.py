@@ -20,13 +20,14 @@ from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
 
 from biouuv.archive import ArchiveError, check_model_description_xml, safe_extract, unsupported_fmi_version
+from biouuv.cosim.fmu import missing_file
 
 
 def validate(path: Path) -> tuple[list[str], list[str]]:
     """(problems, notes) for the FMU at ``path``; clean means no problems."""
     path = Path(path)
     if not path.is_file():
-        return [f"file not found: {path}"], []
+        return [missing_file(path, "file")], []
     problems: list[str] = []
     notes: list[str] = []
     with tempfile.TemporaryDirectory(prefix="biouuv_validate_") as tmp:

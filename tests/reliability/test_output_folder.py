@@ -255,3 +255,13 @@ def test_no_results_line_for_files_that_do_not_exist(crasher, tmp_path, capsys):
     assert "initialisation failed" in captured.err
     assert "results.csv" not in captured.out and not (out / "results.csv").exists()
     assert f"summary: {out / 'summary.json'}" in captured.out
+
+
+def test_a_fifo_in_the_output_folder_does_not_block_the_run(fmu_dir, tmp_path, capsys):
+    """Found in the adversarial pass: a FIFO named results.csv made the run block in open() forever."""
+    out = tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / "results.csv")
+    code = main(["run", str(_scenario(tmp_path)), "--out", str(out), "--no-build", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and "exists and is not a regular file" in err, err

@@ -177,3 +177,9 @@ def test_the_readme_does_not_call_isolation_a_guard_for_untrusted_fmus():
     text = (ROOT / "README.md").read_text()
     assert not re.search(r"isolate: true`? for untrusted", text)
     assert "it is not a sandbox" in text
+
+
+def test_validate_of_a_folder_says_what_it_is(tmp_path, capsys):
+    """Found in the adversarial pass: ``validate`` reported a folder as 'file not found' (defect 13's kin)."""
+    assert main(["validate", str(tmp_path)]) == 1
+    assert f"{tmp_path} is not a regular file" in capsys.readouterr().out
