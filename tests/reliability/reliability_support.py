@@ -74,6 +74,15 @@ def assert_clean_error(result: subprocess.CompletedProcess, code: int, *needles:
         assert needle in result.stderr, f"{needle!r} not in stderr:\n{result.stderr}"
 
 
+def assert_refused(code: int, err: str, *needles: str) -> None:
+    """An in-process ``main()`` ended with exit 2 and one clean ``error:`` paragraph naming every needle."""
+    assert code == 2, err
+    assert "Traceback" not in err and "internal error" not in err, err
+    assert err.startswith("error: "), err
+    for needle in needles:
+        assert needle in err, f"{needle!r} not in {err!r}"
+
+
 def edit_model_description(source: Path, target: Path, edit) -> Path:
     """Copy an FMU with ``edit(xml_text) -> xml_text`` applied to its modelDescription.xml (the binary is
     untouched): a stand-in for third-party FMUs that declare other things."""

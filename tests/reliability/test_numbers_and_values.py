@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from reliability_support import edit_model_description
+from reliability_support import assert_refused, edit_model_description
 
 from biouuv.cli import main
 
@@ -42,14 +42,6 @@ def _run(tmp_path, text, capsys, *extra):
     code = main(["run", str(path), "--out", str(out), "--no-plot", "--no-build", "--no-progress", *extra])
     captured = capsys.readouterr()
     return code, captured.err, out
-
-
-def _assert_refused(code, err, *needles):
-    assert code == 2, err
-    assert "Traceback" not in err and "internal error" not in err, err
-    assert err.startswith("error: "), err
-    for needle in needles:
-        assert needle in err, f"{needle!r} not in {err!r}"
 
 
 def _summary(out):
@@ -129,10 +121,10 @@ def test_set_overrides_an_input_start_value(fmu_dir, tmp_path, capsys):
 def test_set_errors_name_the_command_line(fmu_dir, tmp_path, capsys):
     """A bad ``--set`` value is blamed on ``--set``, not on a line of the scenario file."""
     code, err, _ = _run(tmp_path, GOOD, capsys, "--set", "plant.m=oops")
-    _assert_refused(code, err, "--set: plant.m:", "'oops'")
+    assert_refused(code, err, "--set: plant.m:", "'oops'")
     assert "demo.yaml" not in err
     code, err, _ = _run(tmp_path, GOOD, capsys, "--set", "plant.x=1")
-    _assert_refused(code, err, "--set: plant.x:", "only inputs and parameters take start values")
+    assert_refused(code, err, "--set: plant.x:", "only inputs and parameters take start values")
 
 
 HUGE_PLACES = [
@@ -163,33 +155,33 @@ def test_integers_too_large_for_a_float_are_refused(case, edit, key, fmu_dir, tm
     old, new = edit
     assert old in GOOD
     code, err, out = _run(tmp_path, GOOD.replace(old, new, 1), capsys)
-    _assert_refused(code, err, key, "too large", "demo.yaml:")
+    assert_refused(code, err, key, "too large", "demo.yaml:")
     assert not out.exists()
 
 
 def test_integers_too_large_on_the_command_line(fmu_dir, tmp_path, capsys):
     code, err, _ = _run(tmp_path, GOOD, capsys, "--set", f"ctrl.kp={HUGE}")
-    _assert_refused(code, err, "--set", "too large")
+    assert_refused(code, err, "--set", "too large")
     code, err, _ = _run(tmp_path, GOOD, capsys, "--set", f"ctrl.kp={'9' * 5000}")  # beyond Python's int() limit
-    _assert_refused(code, err, "--set", "5000 digits")
+    assert_refused(code, err, "--set", "5000 digits")
     code, err, _ = _run(tmp_path, GOOD.replace("kp: 20.0", f"kp: {'9' * 5000}"), capsys)
-    _assert_refused(code, err, "demo.yaml:5:", "5000 digits")
+    assert_refused(code, err, "demo.yaml:5:", "5000 digits")
 
 
 def test_max_iterations_and_lo_hi_limits(fmu_dir, tmp_path, capsys):
     """Defect 14: nonsense the loader accepted."""
     code, err, _ = _run(tmp_path, GOOD.replace("step: 0.01}", f"step: 0.01, max_iterations: 1{'0' * 400}}}"), capsys)
-    _assert_refused(code, err, "experiment.max_iterations", "must be 1 to")
+    assert_refused(code, err, "experiment.max_iterations", "must be 1 to")
     code, err, _ = _run(tmp_path, GOOD.replace("[-1, 1]", "[1, -1]"), capsys)
-    _assert_refused(code, err, "checks[1].mean_between", "lo ≤ hi", "could never pass")
+    assert_refused(code, err, "checks[1].mean_between", "lo ≤ hi", "could never pass")
 
 
 def test_sexagesimal_is_no_number(fmu_dir, tmp_path, capsys):
     """Defect 14: ``m: 1:30`` is the string '1:30' (YAML 1.2), not 90 (YAML 1.1): refused for a Real."""
     code, err, _ = _run(tmp_path, GOOD.replace("m: 1.0", "m: 1:30"), capsys)
-    _assert_refused(code, err, "components.plant.parameters.m", "'1:30' (str) is not a valid value")
+    assert_refused(code, err, "components.plant.parameters.m", "'1:30' (str) is not a valid value")
     code, err, _ = _run(tmp_path, GOOD, capsys, "--set", "plant.m=1:30")
-    _assert_refused(code, err, "--set", "'1:30' (str)")
+    assert_refused(code, err, "--set", "'1:30' (str)")
 
 
 def test_integer_range_and_nul_in_strings(crasher, fmu_dir, tmp_path, capsys):
@@ -199,11 +191,11 @@ def test_integer_range_and_nul_in_strings(crasher, fmu_dir, tmp_path, capsys):
     head = "name: m\nexperiment: {stop: 1, step: 0.1}\ncomponents:\n"
     for value in (2**32 + 1, 2**31, -(2**31) - 1):
         code, err, _ = _run(tmp_path, head + f"  c: {{fmu: {wide}, parameters: {{mode: {value}}}}}\n", capsys)
-        _assert_refused(code, err, "components.c.parameters.mode", "outside the range of Integer", "demo.yaml:4:")
+        assert_refused(code, err, "components.c.parameters.mode", "outside the range of Integer", "demo.yaml:4:")
     code, err, _ = _run(
         tmp_path, GOOD.replace("start: {u: 1.0}", 'start: {u: 1.0}, parameters: {fault: "none\\0raise"}'), capsys
     )
-    _assert_refused(code, err, "components.inj.parameters.fault", "NUL")
+    assert_refused(code, err, "components.inj.parameters.fault", "NUL")
 
 
 def test_sweep_ranges_use_the_same_parser():

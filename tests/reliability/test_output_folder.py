@@ -110,20 +110,26 @@ def test_plots_are_written_where_they_are_listed(fmu_dir, tmp_path):
 
 
 # ---- defect 5: one run per output folder ---------------------------------------------------------------
-def test_a_second_run_on_a_locked_folder_is_refused(fmu_dir, tmp_path):
-    out = tmp_path / "out"
-    path = _scenario(tmp_path, stop=20.0)
-    first = subprocess.Popen(
+def _start_long_run(path: Path, out: Path) -> subprocess.Popen:
+    """``biouuv run`` in the background, returned once it has begun writing ``out/results.csv``."""
+    run = subprocess.Popen(
         [sys.executable, "-m", "biouuv", "run", str(path), "--out", str(out), "--no-plot", "--no-build"],
         cwd=ROOT,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
+    deadline = time.monotonic() + 60
+    while not (out / "results.csv").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return run
+
+
+def test_a_second_run_on_a_locked_folder_is_refused(fmu_dir, tmp_path):
+    out = tmp_path / "out"
+    path = _scenario(tmp_path, stop=20.0)
+    first = _start_long_run(path, out)
     try:
-        deadline = time.monotonic() + 60
-        while not (out / "results.csv").exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
         second = cli("run", str(path), "--out", str(out), "--no-plot", "--no-build", "--no-progress")
         assert_clean_error(second, 2, "is in use by another run", f"pid {first.pid}")
         assert first.poll() is None, "the first run ended too early for the test"
@@ -143,17 +149,9 @@ def test_a_second_run_on_a_locked_folder_is_refused(fmu_dir, tmp_path):
 def test_the_lock_of_a_killed_run_does_not_block(fmu_dir, tmp_path):
     out = tmp_path / "out"
     path = _scenario(tmp_path, stop=20.0)
-    first = subprocess.Popen(
-        [sys.executable, "-m", "biouuv", "run", str(path), "--out", str(out), "--no-plot", "--no-build"],
-        cwd=ROOT,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    deadline = time.monotonic() + 60
-    while not (out / "results.csv").exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
+    first = _start_long_run(path, out)
     first.kill()
-    first.wait()
+    first.communicate()
     again = cli("run", str(_scenario(tmp_path)), "--out", str(out), "--no-plot", "--no-build", "--no-progress")
     assert again.returncode == 0, again.stderr
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 
 import pytest
-from reliability_support import edit_model_description
+from reliability_support import assert_refused, edit_model_description
 
 from biouuv.cli import main
 from biouuv.scenario import MAX_ENTRIES, MAX_SCENARIO_BYTES
@@ -35,14 +35,6 @@ def _run(tmp_path, text, capsys, *extra):
     return code, capsys.readouterr().err, out
 
 
-def _assert_refused(code, err, *needles):
-    assert code == 2, err
-    assert "Traceback" not in err and "internal error" not in err, err
-    assert err.startswith("error: "), err
-    for needle in needles:
-        assert needle in err, f"{needle!r} not in {err!r}"
-
-
 @pytest.mark.parametrize(
     ("experiment", "needles"),
     [
@@ -55,7 +47,7 @@ def test_time_grids_the_run_cannot_hold(experiment, needles, fmu_dir, tmp_path, 
     """Defect 8: a step below float resolution (3 distinct times in 251 rows) is refused; defect 13: a stop
     time too far away is not blamed on ``experiment.step``."""
     code, err, out = _run(tmp_path, GOOD.replace("{start: 0.0, stop: 0.1, step: 0.01}", experiment), capsys)
-    _assert_refused(code, err, *needles)
+    assert_refused(code, err, *needles)
     assert "experiment.step" not in err or "resolution" in err
     assert not out.exists()
 
@@ -69,7 +61,7 @@ def test_a_fine_step_far_from_zero_is_still_accepted(fmu_dir, tmp_path, capsys):
 def test_scenario_names_that_are_no_folder_name(name, fmu_dir, tmp_path, capsys):
     """Defect 11: ``name: ..`` made the default results folder ``results/..``."""
     code, err, _ = _run(tmp_path, GOOD.replace("name: demo", f"name: '{name}'"), capsys)
-    _assert_refused(code, err, "demo.yaml:1: name:", "names the results folder")
+    assert_refused(code, err, "demo.yaml:1: name:", "names the results folder")
 
 
 def test_a_scenario_file_too_large(tmp_path, capsys):
@@ -77,14 +69,14 @@ def test_a_scenario_file_too_large(tmp_path, capsys):
     big = GOOD + "description: '" + "x" * MAX_SCENARIO_BYTES + "'\n"
     started = time.perf_counter()
     code, err, _ = _run(tmp_path, big, capsys)
-    _assert_refused(code, err, "demo.yaml", f"more than the {MAX_SCENARIO_BYTES}")
+    assert_refused(code, err, "demo.yaml", f"more than the {MAX_SCENARIO_BYTES}")
     assert time.perf_counter() - started < 5  # refused before parsing (parsing it takes tens of seconds)
 
 
 def test_too_many_events(fmu_dir, tmp_path, capsys):
     events = "".join(f"  - {{time: 0.05, set: {{ctrl.setpoint: {i}}}}}\n" for i in range(MAX_ENTRIES + 1))
     code, err, _ = _run(tmp_path, GOOD + "events:\n" + events, capsys)
-    _assert_refused(code, err, "events:", f"{MAX_ENTRIES + 1} entries", f"more than the {MAX_ENTRIES}")
+    assert_refused(code, err, "events:", f"{MAX_ENTRIES + 1} entries", f"more than the {MAX_ENTRIES}")
 
 
 def test_an_fmu_path_that_is_no_regular_file(fmu_dir, tmp_path, capsys):
@@ -92,9 +84,9 @@ def test_an_fmu_path_that_is_no_regular_file(fmu_dir, tmp_path, capsys):
     (tmp_path / "Folder.fmu").mkdir()
     for target in (tmp_path / "Folder.fmu", "/dev/null"):
         code, err, _ = _run(tmp_path, GOOD.replace("fmu: MassSpringDamper", f"fmu: {target}"), capsys)
-        _assert_refused(code, err, "components.plant.fmu", f"{target} is not a regular file")
+        assert_refused(code, err, "components.plant.fmu", f"{target} is not a regular file")
     code, err, _ = _run(tmp_path, GOOD.replace("fmu: MassSpringDamper", f"fmu: {tmp_path / 'None.fmu'}"), capsys)
-    _assert_refused(code, err, "FMU file not found")
+    assert_refused(code, err, "FMU file not found")
 
 
 def _edited(fmu_dir, tmp_path, name, old, new):
@@ -129,7 +121,7 @@ def test_model_descriptions_fmpy_reads_without_complaint(case, edit, needles, fm
     assert old in _md(fmu_dir)
     fmu = _edited(fmu_dir, tmp_path, f"{case}.fmu", old, new)
     code, err, _ = _run(tmp_path, GOOD.replace("fmu: MassSpringDamper", f"fmu: {fmu}"), capsys)
-    _assert_refused(code, err, "components.plant.fmu", *needles)
+    assert_refused(code, err, "components.plant.fmu", *needles)
     assert main(["info", str(fmu)]) == 2
     assert needles[0] in capsys.readouterr().err
 
@@ -142,7 +134,7 @@ def test_duplicate_variable_names(fmu_dir, tmp_path, capsys):
     twin = md[start:end].replace('valueReference="', 'valueReference="9', 1)
     fmu = _edited(fmu_dir, tmp_path, "Twin.fmu", md[start:end], md[start:end] + twin)
     code, err, _ = _run(tmp_path, GOOD.replace("fmu: MassSpringDamper", f"fmu: {fmu}"), capsys)
-    _assert_refused(code, err, "declares the variable 'v' twice")
+    assert_refused(code, err, "declares the variable 'v' twice")
     assert "unit mismatch" not in err
 
 
