@@ -27,7 +27,15 @@ from typing import Any
 
 import yaml
 
+from biouuv.outputs import plot_file_problem
+from biouuv.scalars import NumberError, number_problem, parse_number, short, yaml_1_2_numbers
+
 MAX_STEPS = 1e10  # base steps in one run
+#: the largest scenario file read (YAML is parsed in pure Python: about 1 MB in 10 s); longer lists of values
+#: over time belong in an FMU (a trajectory or a table component)
+MAX_SCENARIO_BYTES = 1 << 20
+MAX_ENTRIES = 10_000  # items of one list (events, connections, checks, plots, record) or one mapping
+MIN_STEP_ULPS = 1000  # a step spans at least this many floating-point spacings of the run's times
 TOP_LEVEL_KEYS = {
     "name": "str",
     "description": "str",
@@ -61,6 +69,7 @@ COMPONENT_KEYS = {
     "description": "str",
 }
 MAX_RETRY_HALVINGS = 30
+MAX_ITERATIONS = 100_000  # passes of an algebraic loop per communication point
 CONNECTION_KEYS = {"from": "str", "to": "str", "factor": "number", "offset": "number", "convert_units": "bool"}
 EVENT_KEYS = {"time": "number", "set": "map", "bias": "map", "description": "str"}
 #: keys every check may have; each metric adds its own key (the limit) from :data:`biouuv.checks.METRICS`
@@ -167,12 +176,8 @@ def _construct_sequence(loader: _LineLoader, node: yaml.SequenceNode) -> Located
     return result
 
 
-# YAML 1.1 (PyYAML) reads 1e-9 as a string; accept YAML 1.2 floats (no dot needed before the exponent).
-_LineLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
+# numbers by the YAML 1.2 core schema (1e-9 is a float, 1:30 is no sexagesimal 90): biouuv.scalars
+yaml_1_2_numbers(_LineLoader)
 _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
@@ -239,6 +244,8 @@ class ComponentSpec:
     parameter_lines: dict[str, int] = field(default_factory=dict)
     start: dict[str, Any] = field(default_factory=dict)
     start_lines: dict[str, int] = field(default_factory=dict)
+    #: ``--set`` values: a parameter or an input's start value (bound after ``parameters`` and ``start``)
+    overrides: dict[str, Any] = field(default_factory=dict)
     step: float | None = None
     timeout: float | None = None  # seconds per FMI call
     isolate: bool = False  # run in a worker process
@@ -353,12 +360,20 @@ class _Reader:
     def expect_map(self, value: Any, key: str, line: int | None) -> Located:
         if not isinstance(value, dict):
             raise self.fail(f"expected a mapping (key: value), found {_describe(value)}", line, key)
+        self.expect_size(value, key, line)
         return value  # type: ignore[return-value]
 
     def expect_list(self, value: Any, key: str, line: int | None) -> LocatedList:
         if not isinstance(value, list):
             raise self.fail(f"expected a list, found {_describe(value)}", line, key)
+        self.expect_size(value, key, line)
         return value  # type: ignore[return-value]
+
+    def expect_size(self, value: Any, key: str, line: int | None) -> None:
+        if len(value) > MAX_ENTRIES:
+            raise self.fail(
+                f"{len(value)} entries, more than the {MAX_ENTRIES} one list or mapping may have", line, key
+            )
 
     def expect_keys(self, mapping: Located, allowed: dict[str, str], key: str, required: tuple[str, ...] = ()) -> None:
         for name in mapping:
@@ -400,11 +415,21 @@ class _Reader:
                 "pair": "a list of two numbers [lo, hi]",
             }[kind]
             raise self.fail(f"expected {expected}, found {_describe(value)}", line, path)
+        if kind in ("map", "list"):
+            self.expect_size(value, path, line)
+        numbers = (
+            value if kind == "pair" else [value] if kind in ("number", "ref") and not isinstance(value, str) else []
+        )
+        for number in numbers:
+            if (problem := number_problem(number)) is not None:
+                raise self.fail(problem, line, path)
         if kind == "number":
-            if not math.isfinite(value):
-                raise self.fail(f"expected a finite number, found {value}", line, path)
             return float(value)
         if kind == "pair":
+            if value[0] > value[1]:
+                raise self.fail(
+                    f"[lo, hi] with lo ≤ hi, found [{value[0]}, {value[1]}] (it could never pass)", line, path
+                )
             return (float(value[0]), float(value[1]))
         return value
 
@@ -461,8 +486,8 @@ def _parse_value(value: Any, file: Path, line: int | None, key: str) -> Any:
         for item in numbers:
             if isinstance(item, bool) or not isinstance(item, (int, float)):
                 raise ScenarioError(f"expected a number for 'value', found {_describe(item)}", file, line, key)
-            if not math.isfinite(item):
-                raise ScenarioError(f"expected a finite number for 'value', found {item}", file, line, key)
+            if (problem := number_problem(item)) is not None:
+                raise ScenarioError(f"{problem} for 'value'", file, line, key)
         if not isinstance(unit, str) or not unit.strip():
             raise ScenarioError(f"expected a unit name for 'unit', found {_describe(unit)}", file, line, key)
         return {"value": list(number) if isinstance(number, list) else number, "unit": unit}
@@ -472,13 +497,13 @@ def _parse_value(value: Any, file: Path, line: int | None, key: str) -> Any:
         for item in value:
             if not isinstance(item, (int, float, bool, str)):
                 raise ScenarioError(f"list items must be scalars, found {_describe(item)}", file, line, key)
-            if isinstance(item, float) and not math.isfinite(item):
-                raise ScenarioError(f"expected finite numbers, found {item}", file, line, key)
+            if isinstance(item, (int, float)) and (problem := number_problem(item)) is not None:
+                raise ScenarioError(problem, file, line, key)
         return list(value)
     if value is None or not isinstance(value, (int, float, bool, str)):
         raise ScenarioError(f"expected a number, boolean or string, found {_describe(value)}", file, line, key)
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ScenarioError(f"expected a finite number, found {value}", file, line, key)
+    if isinstance(value, (int, float)) and (problem := number_problem(value)) is not None:
+        raise ScenarioError(problem, file, line, key)
     return value
 
 
@@ -499,6 +524,13 @@ def experiment_problem(start: float, stop: float, step: float) -> tuple[str, str
         )
     if round(n_steps) < 1:
         return "step", f"the step {step:g} s is longer than the experiment ({start:g} to {stop:g} s)"
+    spacing = math.ulp(max(abs(start), abs(stop)))
+    if step < MIN_STEP_ULPS * spacing:
+        return "step", (
+            f"the step {step:g} s is below the time resolution of the run: near t = {max(abs(start), abs(stop)):g} s "
+            f"floating-point times are {spacing:.3g} s apart, and a step must span at least {MIN_STEP_ULPS} of them "
+            f"({MIN_STEP_ULPS * spacing:.3g} s); use a longer step or a start time nearer 0"
+        )
     return None
 
 
@@ -506,6 +538,13 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
     """Read and validate a scenario file; ``overrides`` are ``INSTANCE.VAR=VALUE`` strings (``--set``)."""
     path = Path(path)
     try:
+        size = path.stat().st_size if path.is_file() else 0
+        if size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(
+                f"the scenario file has {size} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have "
+                "(long schedules of values belong in an FMU: a trajectory or table component)",
+                path,
+            )
         raw_bytes = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(f"cannot read the scenario file ({exc.strerror})", path) from None
@@ -523,8 +562,13 @@ def load_scenario(path: Path | str, overrides: list[str] | None = None) -> Scena
     name = values["name"]
     if not name.strip():
         raise r.fail("must not be empty", top.key_lines["name"], "name")
-    if not re.match(r"^[A-Za-z0-9_.\-]+$", name):
-        raise r.fail(f"'{name}' may contain only letters, digits, '_', '-' and '.'", top.key_lines["name"], "name")
+    if not re.match(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$", name):
+        raise r.fail(
+            f"'{name}' may contain only letters, digits, '_', '-' and '.', and starts with a letter, digit or '_' "
+            "(it names the results folder)",
+            top.key_lines["name"],
+            "name",
+        )
     exp = _read_experiment(r, top["experiment"])
     r.components = _read_components(r, top["components"], top.key_lines["components"], exp["step"])
     connections = _read_connections(r, top.get("connections", LocatedList()))
@@ -575,8 +619,8 @@ def _read_experiment(r: _Reader, exp: Located) -> dict[str, Any]:
     problem = experiment_problem(start, stop, step)
     if problem is not None:
         which, message = problem
-        key = "stop" if which == "stop" else "step"
-        raise r.fail(message, exp.key_lines[key], f"experiment.{key}")
+        key = {"stop": "stop", "step": "step"}.get(which, "")  # "grid": the stop, the step or both
+        raise r.fail(message, exp.key_lines.get(key, exp.line), f"experiment.{key}" if key else "experiment")
     from biouuv.cosim.algorithms import DEFAULT_ALGORITHM, unknown_algorithm
 
     algorithm = e.get("algorithm", DEFAULT_ALGORITHM)
@@ -593,8 +637,12 @@ def _read_experiment(r: _Reader, exp: Located) -> dict[str, Any]:
     max_iterations = e.get("max_iterations", 50)
     if tolerance <= 0:
         raise r.fail("must be positive", exp.key_lines["tolerance"], "experiment.tolerance")
-    if max_iterations < 1:
-        raise r.fail("must be at least 1", exp.key_lines["max_iterations"], "experiment.max_iterations")
+    if not 1 <= max_iterations <= MAX_ITERATIONS:
+        raise r.fail(
+            f"must be 1 to {MAX_ITERATIONS}, found {short(max_iterations)}",
+            exp.key_lines["max_iterations"],
+            "experiment.max_iterations",
+        )
     return {
         "start": start,
         "stop": stop,
@@ -789,6 +837,8 @@ def _read_plots(r: _Reader, pl_list: LocatedList) -> list[PlotSpec]:
         pm = r.expect_map(item, key, line)
         r.expect_keys(pm, PLOT_KEYS, key, ("title", "signals"))
         p = {k: r.typed(pm, k, kind, key) for k, kind in PLOT_KEYS.items() if k in pm}
+        if "file" in p and (problem := plot_file_problem(p["file"])) is not None:
+            raise r.fail(problem, pm.key_lines["file"], f"{key}.file")
         sigs = p["signals"]
         for j, s in enumerate(sigs):
             r.signal(s, sigs.item_lines[j], f"{key}.signals[{j}]")
@@ -800,7 +850,8 @@ def _read_plots(r: _Reader, pl_list: LocatedList) -> list[PlotSpec]:
 
 
 def apply_override(scenario: Scenario, text: str) -> None:
-    """``INSTANCE.VAR=VALUE`` from the command line: a parameter (or input start value) override."""
+    """``INSTANCE.VAR=VALUE`` from the command line: a parameter or an input's start value (which of the two
+    the binding decides from the FMU; its errors name ``--set``)."""
     if "=" not in text:
         raise ScenarioError(f"--set expects INSTANCE.VAR=VALUE, found '{text}'", "--set")
     target, value_text = text.split("=", 1)
@@ -810,16 +861,16 @@ def apply_override(scenario: Scenario, text: str) -> None:
             f"unknown component '{ref.instance}'{did_you_mean(ref.instance, scenario.components)}", "--set"
         )
     try:
-        value = yaml.safe_load(value_text)
-    except yaml.YAMLError:
-        value = value_text
+        value = parse_number(value_text.strip())  # the scenario loader's rules for numbers
+    except NumberError as exc:
+        raise ScenarioError(str(exc), "--set", None, target) from None
+    if value is None:
+        try:
+            value = load_yaml(value_text, "--set")  # a list, {value, unit}, a boolean, a string
+        except ScenarioError:
+            value = value_text
     value = _parse_value(value, Path("--set"), None, target)
-    comp = scenario.components[ref.instance]
-    if ref.variable in comp.start:
-        comp.start[ref.variable] = value
-    else:
-        comp.parameters[ref.variable] = value
-        comp.parameter_lines.setdefault(ref.variable, 0)
+    scenario.components[ref.instance].overrides[ref.variable] = value
 
 
 def is_multiple(value: float, base: float) -> bool:

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 from biouuv.cosim.algorithms import LoopNotConvergedError
 from biouuv.cosim.fmu import FmuCallError, FmuError
 from biouuv.cosim.guards import SIGNAL_GRACE_S, CallInfo, Watchdog, hard_exit
-from biouuv.outputs import write_json_atomic
+from biouuv.outputs import OutputWriteError, write_json_atomic
 
 if TYPE_CHECKING:
     from biouuv.cosim.binding import BoundSystem
@@ -45,7 +45,7 @@ class NonFiniteOutputError(Exception):
 
 
 #: the exceptions that end a run with a summary (anything else is a bug in biouuv: it propagates)
-RUN_FAILURES = (FmuCallError, FmuError, NonFiniteOutputError, LoopNotConvergedError)
+RUN_FAILURES = (FmuCallError, FmuError, NonFiniteOutputError, LoopNotConvergedError, OutputWriteError)
 
 
 @dataclass
@@ -90,6 +90,13 @@ def outcome_of(exc: BaseException, stage: str, t: float, interrupted: int | None
             "message": exc.detail,
             "log": exc.log,
         }
+        return Outcome("error", EXIT_SIM_FAILED, error, failure)
+    if isinstance(exc, OutputWriteError):
+        failure = {"component": None, "time": t, "status": "write", "phase": "stepping", "message": str(exc), "log": []}
+        error = (
+            f"simulation stopped at t = {t:.9g} s: {exc}; the rows written before are kept whole "
+            "(free some space, or choose another --out, and run again)"
+        )
         return Outcome("error", EXIT_SIM_FAILED, error, failure)
     if isinstance(exc, LoopNotConvergedError):
         failure = {"component": None, "time": t, "status": "loop", "phase": "stepping", "message": str(exc), "log": []}
@@ -197,6 +204,13 @@ class Supervisor:
         self.run.phase = "done"
         for signum, handler in self._previous.items():
             signal.signal(signum, handler)
+
+    def finishing(self) -> None:
+        """The main thread is finishing the run itself: from now on the watchdog's emergency exit stands down.
+        When an emergency exit is already under way this blocks until it ends the process, so its summary
+        (an interrupted run, say) is not overwritten by what the main thread saw next (the worker it killed)."""
+        with self._lock:
+            self.run.phase = "finishing"
 
     def _on_signal(self, signum: int, frame: Any) -> None:
         self.run.execution.interrupted = signum
@@ -313,8 +327,8 @@ class Supervisor:
             summary["checks"] = [check.result().as_dict() for check in run.checks]
         run.retries.report(run.warnings)
         try:
-            write_json_atomic(run.out_dir / "summary.json", summary)
-        except Exception as exc:  # pragma: no cover - disk full or similar
+            run.write_summary(summary)
+        except Exception as exc:  # pragma: no cover - disk full even after releasing the reserve
             print(f"error: cannot write {run.out_dir / 'summary.json'}: {exc}", file=sys.stderr)
 
     def _kill_workers(self) -> None:

@@ -1,25 +1,31 @@
-"""Streamed results: ``results.csv`` written in blocks while the run goes (an observer of the loop).
+"""Streamed results: ``results.csv`` written row by row while the run goes (an observer of the loop).
 
-Rows are buffered in a preallocated numpy block; a full block is formatted, written and flushed, so the
-file on disk always holds every row up to the last completed block, and memory does not grow with the
-run's length. Numbers are written with Python's shortest round-trip ``repr``, so the same run gives a
-byte-identical file. Block listeners (the checks) receive each block as arrays before it is written.
+Each row is written to the operating system as soon as its communication point is complete (one
+``write``), so whatever ends the process — a crash or ``os._exit`` inside an in-process FMU, SIGKILL — the
+file holds every row up to the last completed point. A write that fails (a full disk, a file-size limit) is
+undone to the last whole row (``ftruncate``) and raised as :class:`~biouuv.outputs.OutputWriteError`: the
+file never ends in half a row. Numbers are written with Python's shortest round-trip ``repr``, so the same
+run gives a byte-identical file.
 
-Rows are appended only for completed communication points, so after a failure the file holds every
-recorded row up to the last good one. A flush holds a lock: the watchdog thread may flush what is
-buffered while the main thread is stuck inside an FMU (:meth:`CsvRecorder.flush` is safe to call from
-there; :meth:`append` is only ever called by the stepping loop).
+Rows are also buffered in a preallocated numpy block for the block listeners (the checks), which receive
+each block as arrays; memory does not grow with the run's length. A flush (handing the buffered rows to the
+listeners) holds a lock: the watchdog thread may flush while the main thread is stuck inside an FMU
+(:meth:`CsvRecorder.flush` is safe to call from there; :meth:`append` is only ever called by the stepping
+loop).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import os
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
+
+from biouuv.outputs import OutputWriteError
 
 BlockListener = Callable[[np.ndarray, np.ndarray], None]  # (times, block[rows, columns])
 #: the (folded) FMI types recorded as text: quoted in the CSV, NaN in the numeric blocks the checks see
@@ -34,7 +40,6 @@ class CsvRecorder:
         self.path = Path(path)
         self.columns = list(columns)
         self.text_columns = list(text_columns)
-        self._texts: list[dict[int, str] | None] = [None] * block_rows
         self.block = np.empty((block_rows, len(self.columns)))
         self.times = np.empty(block_rows)
         self.rows = 0
@@ -46,57 +51,64 @@ class CsvRecorder:
         self._pending_block: list[np.ndarray] = []
         self._pending_rows = 0
         self._lock = threading.Lock()
+        self._size = 0  # bytes of whole rows on disk
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "w", encoding="utf-8", newline="")  # noqa: SIM115 - closed in close()
+        try:
+            self._fd: int | None = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise OutputWriteError(self.path, exc) from None
         header = io.StringIO()
         csv.writer(header, lineterminator="\n").writerow(["time", *self.columns])
-        self._file.write(header.getvalue())
-        self._file.flush()
+        self._write(header.getvalue().encode("utf-8"))
+
+    @property
+    def closed(self) -> bool:
+        return self._fd is None
+
+    def _write(self, data: bytes) -> None:
+        """Write ``data`` whole, or undo it to the last whole row and raise OutputWriteError."""
+        fd = self._fd
+        if fd is None:
+            return
+        view = memoryview(data)
+        try:
+            while view:
+                view = view[os.write(fd, view) :]
+        except OSError as exc:
+            try:
+                os.ftruncate(fd, self._size)
+                os.lseek(fd, self._size, os.SEEK_SET)
+            except OSError:  # pragma: no cover - the file is gone or the disk is read-only now
+                pass
+            raise OutputWriteError(self.path, exc) from None
+        self._size += len(data)
 
     def append(self, t: float, row: Sequence[float], texts: dict[int, str] | None = None) -> None:
-        """Buffer one row (``row`` in column order; ``texts``: the text columns' values by column)."""
-        i = self.rows
-        self.times[i] = t
-        self.block[i] = row
-        if self.text_columns:
-            self._texts[i] = texts
-        self.rows = i + 1
-        self.last_time = t
+        """Write one row (``row`` in column order; ``texts``: the text columns' values by column) and buffer
+        it for the listeners."""
+        with self._lock:
+            i = self.rows
+            self.times[i] = t
+            self.block[i] = row
+            cells = [repr(float(t)), *map(repr, self.block[i].tolist())]
+            for column in self.text_columns:
+                value = (texts or {}).get(column)
+                cells[column + 1] = "" if value is None else _quoted(str(value))
+            self._write((",".join(cells) + "\n").encode("utf-8"))  # raises before the row counts: not on disk
+            self.rows = i + 1
+            self.rows_written += 1
+            self.last_time = self.last_written = float(t)
         if self.rows == len(self.times):
             self.flush()
 
     def flush(self) -> None:
-        """Hand the buffered rows to the listeners, then write and flush them (to the OS)."""
+        """Hand the buffered rows (already on disk) to the listeners."""
         with self._lock:
             n = self.rows
-            if n == 0 or self._file.closed:
+            if n == 0:
                 return
-            times, block = self.times[:n], self.block[:n]
-            self._feed_listeners(times, block, final=False)
-            if self.text_columns:
-                text = self._format_with_texts(times.tolist(), block.tolist())
-            else:
-                text = "".join(
-                    repr(float(t)) + "," + ",".join(map(repr, r)) + "\n" if len(r) else repr(float(t)) + "\n"
-                    for t, r in zip(times.tolist(), block.tolist(), strict=True)
-                )
-            self._file.write(text)
-            self._file.flush()
-            self.rows_written += n
-            self.last_written = float(times[-1])
+            self._feed_listeners(self.times[:n], self.block[:n], final=False)
             self.rows = 0
-
-    def _format_with_texts(self, times: list[float], rows: list[list[float]]) -> str:
-        """Rows with text columns: numbers as ``repr``, texts quoted by the csv module."""
-        lines = []
-        for i, (t, row) in enumerate(zip(times, rows, strict=True)):
-            cells = [repr(float(t)), *map(repr, row)]
-            texts = self._texts[i] or {}
-            for column in self.text_columns:
-                value = texts.get(column)
-                cells[column + 1] = "" if value is None else _quoted(str(value))
-            lines.append(",".join(cells) + "\n")
-        return "".join(lines)
 
     def _feed_listeners(self, times: np.ndarray, block: np.ndarray, final: bool) -> None:
         """Give the listeners the rows in chunks of exactly ``block_rows`` (and the remainder at the end),
@@ -120,14 +132,15 @@ class CsvRecorder:
             self._pending_rows = len(all_times) - take
 
     def close(self) -> None:
-        """Flush what is buffered and close the file (safe to call twice)."""
-        if self._file.closed:
+        """Hand the last rows to the listeners and close the file (safe to call twice)."""
+        if self._fd is None:
             return
         try:
             self.flush()
             self._feed_listeners(self.times[:0], self.block[:0], final=True)
         finally:
-            self._file.close()
+            os.close(self._fd)
+            self._fd = None
 
 
 def _quoted(text: str) -> str:
