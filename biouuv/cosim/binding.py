@@ -30,6 +30,7 @@ from biouuv.cosim.graph import (
     make_plan,
     resolve_connections,
     resolve_variable,
+    with_article,
 )
 from biouuv.scalars import check_integer_range, string_problem
 from biouuv.scenario import (
@@ -393,10 +394,10 @@ def _settable(
         )
     if section == "parameters" and var.causality != "parameter":
         hint = " — give inputs' initial values under 'start:'" if var.causality == "input" else ""
-        raise scenario.error(f"'{var_name}' is not a parameter but {_a(var.causality)}{hint}", line, key)
+        raise scenario.error(f"'{var_name}' is not a parameter but {with_article(var.causality)}{hint}", line, key)
     if section in ("start", "--set") and var.causality not in ("input", "parameter"):
         raise scenario.error(
-            f"'{var_name}' is {_a(var.causality)}; only inputs and parameters take start values", line, key
+            f"'{var_name}' is {with_article(var.causality)}; only inputs and parameters take start values", line, key
         )
     if var.variability == "constant":
         raise scenario.error(f"'{var_name}' is a constant and cannot be set", line, key)
@@ -432,7 +433,7 @@ def _bind_event(scenario: Scenario, descriptions: dict[str, FmuDescription], ind
             what = (
                 "a fixed parameter (only tunable ones change during a run)"
                 if var.causality == "parameter"
-                else _a(var.causality)
+                else with_article(var.causality)
             )
             raise scenario.error(f"{ref} is {what}; events set inputs and tunable parameters", line, key)
         if event.action == "bias" and var.type != "Real":
@@ -562,7 +563,3 @@ def _expand_plots(scenario: Scenario, descriptions: dict[str, FmuDescription]) -
             _numeric(scenario, descriptions, x, plot.line, f"plots[{i}].x", "checks and plots need numbers")
         specs.append(PlotSpec(**{**plot.__dict__, "signals": signals, "x": x}))
     return specs
-
-
-def _a(word: str) -> str:
-    return ("an " if word[:1] in "aeiou" else "a ") + word

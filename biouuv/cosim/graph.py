@@ -107,8 +107,9 @@ class Plan:
         return "\n".join(lines)
 
 
-def _a(word: str) -> str:
-    return ("an " if word[0] in "aeiou" else "a ") + word
+def with_article(word: str) -> str:
+    """``word`` after "a" or "an" (for messages: "an output", "a parameter")."""
+    return ("an " if word[:1] in "aeiou" else "a ") + word
 
 
 def _feeds_through(out: VariableInfo, input_name: str) -> bool:
@@ -193,12 +194,12 @@ def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescripti
         if src.causality not in SOURCE_CAUSALITIES:
             hint = " (it is an input: connections run from an output to an input)" if src.causality == "input" else ""
             raise scenario.error(
-                f"the source {spec.source} is not an output but {_a(src.causality)}{hint}", spec.line, key
+                f"the source {spec.source} is not an output but {with_article(src.causality)}{hint}", spec.line, key
             )
         if dst.causality != "input":
             hint = " (connections run from an output to an input)" if dst.causality == "output" else ""
             raise scenario.error(
-                f"the target {spec.target} is not an input but {_a(dst.causality)}{hint}", spec.line, key
+                f"the target {spec.target} is not an input but {with_article(dst.causality)}{hint}", spec.line, key
             )
         if src.type != dst.type or ("Enumeration" in (src.fmi_type, dst.fmi_type) and src.fmi_type != dst.fmi_type):
             raise scenario.error(

@@ -81,14 +81,10 @@ def scenario_for_fmu(
             plots=[],
             sha256=desc.sha256,
         )
-        inputs = {v.name for v in desc.variables.values() if v.causality == "input"}
     finally:
         desc.close()
     for text in overrides:
         apply_override(scenario, text)
-    for var_name in [n for n in component.parameters if n in inputs]:  # an input's --set is its start value
-        component.start[var_name] = component.parameters.pop(var_name)
-        component.start_lines[var_name] = component.parameter_lines.pop(var_name, 0)
     return scenario
 
 

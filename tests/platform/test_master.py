@@ -47,8 +47,8 @@ def accel_fmu(fmu_dir, tmp_path):
     return retarget_units(fmu_dir / "FaultInjector.fmu", tmp_path / "Accel.fmu", {"u": "m/s2", "y": "m"})
 
 
-def test_false_loop_is_not_reported(fmu_dir, tmp_path):
-    sim = Simulation(load_scenario(tmp_path.parent / "x" if False else _path("spring_pid")), RunOptions())
+def test_false_loop_is_not_reported(fmu_dir):
+    sim = Simulation(load_scenario(_path("spring_pid")), RunOptions())
     plan = sim.prepare()
     assert plan.loops == []
     assert plan.order == ["plant", "ctrl"]
