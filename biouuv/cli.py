@@ -57,6 +57,13 @@ def _silence_stdout() -> None:
 def _cmd_build(args: argparse.Namespace) -> int:
     from biouuv.build import build
 
+    if args.native:
+        from biouuv.native.build import build_native
+
+        out = Path(args.out) / "native"
+        for name, path, rebuilt in build_native(args.names or None, out, force=args.force):
+            _out(f"{'built  ' if rebuilt else 'current'} {name:24s} {path}")
+        return 0
     for name, path, rebuilt in build(args.names or None, Path(args.out), force=args.force):
         _out(f"{'built  ' if rebuilt else 'current'} {name:24s} {path}")
     return 0
@@ -133,6 +140,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         plot=not args.no_plot,
         progress=False if args.no_progress else None,
         build=not args.no_build,
+        native=args.native,
     )
     system = bind_scenario(scenario, options)
     if args.plan:
@@ -182,6 +190,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("names", nargs="*", help="component names (default: all)")
     p.add_argument("--out", default="fmus", help="output folder (default: fmus/)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    p.add_argument(
+        "--native",
+        action="store_true",
+        help="build the native (C, no Python) twins into <out>/native/ (needs casadi and gcc)",
+    )
     p.set_defaults(func=_cmd_build)
 
     p = sub.add_parser("validate", help="validate FMU files (ours or third-party); exit 0 only when clean")
@@ -204,6 +217,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-plot", action="store_true")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--no-build", action="store_true", help="do not rebuild stale component FMUs")
+    p.add_argument(
+        "--native",
+        action="store_true",
+        help="run named components as their native twins (fmus/native/; results in results/<name>_native/)",
+    )
     p.add_argument("--plan", action="store_true", help="print the coupling plan and exit")
     p.set_defaults(func=_cmd_run)
 

@@ -88,6 +88,8 @@ class RunOptions:
     plot: bool = True
     progress: bool | None = None  # None: when stderr is a terminal
     build: bool = True
+    #: named components run as their native twins (fmus/native/, biouuv.native); results go to <name>_native/
+    native: bool = False
     log: Any = None  # callable(str) for progress messages; default: stderr
     #: rewrite summary.json with status "running" at most this often while stepping [s]; None: never
     status_interval: float | None = 2.0
@@ -115,7 +117,9 @@ def bind_scenario(scenario: Scenario, options: RunOptions | None = None) -> Boun
     options = options or RunOptions()
     experiment = bind_experiment(scenario, options.step, options.stop, options.algorithm)
     fmu_dir = options.fmu_dir or default_fmu_dir(scenario.path)
-    paths = resolve_fmu_paths(scenario, fmu_dir, options.build, lambda message: _say(options, message))
+    paths = resolve_fmu_paths(
+        scenario, fmu_dir, options.build, lambda message: _say(options, message), native=options.native
+    )
     descriptions = load_descriptions(scenario, paths)
     try:
         return bind(scenario, descriptions, experiment)
@@ -143,7 +147,8 @@ class Run:
     def __init__(self, system: BoundSystem, options: RunOptions):
         self.system = system
         self.options = options
-        self.out_dir = options.out_dir or Path("results") / system.scenario.name
+        default = system.scenario.name + ("_native" if options.native else "")
+        self.out_dir = options.out_dir or Path("results") / default
         self.warnings = list(system.warnings)
         self.retries = RetryLog()
         self.events_applied: list[dict] = []

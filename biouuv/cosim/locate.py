@@ -1,7 +1,9 @@
 """Where each component's FMU comes from, and its model description.
 
 A component's ``fmu`` is either a name — ``fmus/<name>.fmu``, built from ``components/`` when missing or stale —
-or a path to any ``.fmu`` file, relative to the scenario file. :func:`load_descriptions` loads each file once
+or a path to any ``.fmu`` file, relative to the scenario file. With ``native`` (``biouuv run --native``) a name
+means the native twin ``fmus/native/<name>.fmu`` (:mod:`biouuv.native.build`), built when missing or stale; a
+component without a native twin is an error naming it. :func:`load_descriptions` loads each file once
 (instances of the same FMU share its description); every problem is a
 :class:`~biouuv.scenario.ScenarioError` naming the scenario line (exit 2).
 """
@@ -31,10 +33,19 @@ def default_fmu_dir(scenario_path: Path) -> Path:
 
 
 def resolve_fmu_paths(
-    scenario: Scenario, fmu_dir: Path, build: bool, say: Callable[[str], None] = lambda message: None
+    scenario: Scenario,
+    fmu_dir: Path,
+    build: bool,
+    say: Callable[[str], None] = lambda message: None,
+    native: bool = False,
 ) -> dict[str, Path]:
-    """Instance → FMU file; builds our own components into ``fmu_dir`` when missing or stale."""
+    """Instance → FMU file; builds our own components into ``fmu_dir`` (``fmu_dir/native`` for the native twins)
+    when missing or stale."""
     from biouuv.build import BuildError, build_component, discover_components, is_up_to_date
+
+    if native:
+        from biouuv.native.build import NATIVE_COMPONENTS, build_native_component
+        from biouuv.native.build import is_up_to_date as native_up_to_date
 
     components = None
     paths: dict[str, Path] = {}
@@ -56,6 +67,27 @@ def resolve_fmu_paths(
                 components = discover_components()
             except BuildError as exc:
                 raise scenario.error(str(exc), comp.line, key) from exc
+        if native:
+            if ref not in NATIVE_COMPONENTS:
+                what = "component" if ref in components else "FMU"
+                raise scenario.error(
+                    f"--native: {what} '{ref}' (instance {name}) has no native twin yet "
+                    f"(native: {', '.join(NATIVE_COMPONENTS)})",
+                    comp.line,
+                    key,
+                )
+            path = fmu_dir / "native" / f"{ref}.fmu"
+            if build:
+                try:
+                    if not native_up_to_date(components[ref], path):
+                        say(f"building native {ref} -> {path}")
+                        build_native_component(components[ref], fmu_dir / "native")
+                except BuildError as exc:
+                    raise scenario.error(f"cannot build native component {ref}: {exc}", comp.line, key) from exc
+            if not _is_file(path):
+                raise scenario.error(f"no native FMU {path} (build it with 'biouuv build --native')", comp.line, key)
+            paths[name] = path
+            continue
         path = fmu_dir / f"{ref}.fmu"
         if ref in components and build:
             try:

@@ -18,6 +18,8 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
+
 from .lighthill import NO_BASE_MOTION, BaseMotion
 from .model import TailModel
 
@@ -49,23 +51,20 @@ LOOSE_LIMITS: dict[str, float] = {"e_max": 0.01, "ed_max": 0.1, "v_max": 10.0}
 
 
 def bryson_lqr_gains(e_max: float, ed_max: float, v_max: float) -> tuple[float, float]:
-    """(K_P [1/s²], K_D [1/s]) of the LQR on ë = v with Bryson weights, via ``control.lqr``.
+    """(K_P [1/s²], K_D [1/s]) of the LQR on ë = v with Bryson weights, in closed form.
 
-    A = [[0, 1], [0, 0]], B = [[0], [1]], Q = diag(1/e_max², 1/ė_max²), R = 1/v_max²; v = −K [e, ė]
-    with K = [K_P, K_D]. Closed form: K_P = v_max/e_max, K_D = √(v_max²/ė_max² + 2 v_max/e_max).
+    A = [[0, 1], [0, 0]], B = [[0], [1]], Q = diag(q₁, q₂) = diag(1/e_max², 1/ė_max²), R = r = 1/v_max²;
+    v = −K [e, ė] with K = [K_P, K_D]. The algebraic Riccati equation of this double integrator solves by hand:
+    K_P = √(q₁/r) = v_max/e_max, K_D = √(q₂/r + 2 K_P) = √(v_max²/ė_max² + 2 v_max/e_max) (tests check it
+    against python-control's ``lqr``). The closed form is what both FMU flavours evaluate at initialisation.
     """
-    for name, val in (("e_max", e_max), ("ed_max", ed_max), ("v_max", v_max)):
-        if not val > 0.0:
-            raise ValueError(f"bryson_lqr_gains: {name} must be > 0, got {val}")
-    import control  # python-control; imported here so the plant/hydro FMUs do not need it
-
-    a = np.array([[0.0, 1.0], [0.0, 0.0]])
-    b = np.array([[0.0], [1.0]])
-    q = np.diag([1.0 / e_max**2, 1.0 / ed_max**2])
-    r = np.array([[1.0 / v_max**2]])
-    k, _, _ = control.lqr(a, b, q, r)
-    k = np.asarray(k, dtype=float)
-    return float(k[0, 0]), float(k[0, 1])
+    if not xp.is_symbolic(e_max, ed_max, v_max):
+        for name, val in (("e_max", e_max), ("ed_max", ed_max), ("v_max", v_max)):
+            if not val > 0.0:
+                raise ValueError(f"bryson_lqr_gains: {name} must be > 0, got {val}")
+    kp = xp.sqrt((1.0 / (e_max * e_max)) / (1.0 / (v_max * v_max)))
+    kd = xp.sqrt((1.0 / (ed_max * ed_max)) / (1.0 / (v_max * v_max)) + 2.0 * kp)
+    return xp.scalar(kp), xp.scalar(kd)
 
 
 class TorqueParts(NamedTuple):
@@ -95,16 +94,16 @@ def computed_torque(
     ``base``: the free hull's motion at joint 1 (its velocities; the model's bias then holds their loads,
     :meth:`.model.TailModel.mass_matrix_and_bias`).
     """
-    q = np.asarray(q, dtype=float)
-    qd = np.asarray(qd, dtype=float)
-    e = np.asarray(q_ref, dtype=float) - q
-    ed = np.asarray(qd_ref, dtype=float) - qd
+    q = xp.asarray(q)
+    qd = xp.asarray(qd)
+    e = xp.asarray(q_ref) - q
+    ed = xp.asarray(qd_ref) - qd
     m, bias = model.mass_matrix_and_bias(q, qd, U, base)
-    prop = m @ (np.asarray(kp, dtype=float) * e)
-    der = m @ (np.asarray(kd, dtype=float) * ed)
-    ff = m @ np.asarray(qdd_ref, dtype=float) + bias
+    prop = xp.dot(m, xp.asarray(kp) * e)
+    der = xp.dot(m, xp.asarray(kd) * ed)
+    ff = xp.dot(m, xp.asarray(qdd_ref)) + bias
     if load is not None:
-        ff = ff - np.asarray(load, dtype=float)
+        ff = ff - xp.asarray(load)
     return prop + der + ff, TorqueParts(prop, der, ff)
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.parameters import DEFAULT_TAIL, N_LINKS, TailParameters
 from biouuv.slave import Var, vector
 
@@ -91,5 +92,5 @@ def tail_parameters_from(slave: Any) -> TailParameters:
         com_fractions=take("com_fraction", _P.com_fractions),
         inertias=take("link_inertia", _P.link_inertias),
         section_depths=take("section_depth", _P.section_depths),
-        density=float(slave.get("density")) if "density" in names else _P.density,
+        density=xp.scalar(slave.get("density")) if "density" in names else _P.density,
     )

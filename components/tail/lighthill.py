@@ -48,6 +48,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
 from biouuv.units import INCH
 
 from .parameters import N_LINKS, TailParameters
@@ -59,7 +60,7 @@ FloatArray = NDArray[np.float64]
 # ---- geometry of the strips -------------------------------------------------------------------------
 def section_depth(x: ArrayLike, p: TailParameters) -> FloatArray:
     """s(x) [m], linear between the stations X_1..X_4, L of ``p`` (REFERENCE A2/A4); x in [0, L]."""
-    return np.interp(np.asarray(x, dtype=float), p.stations, p.section_depths)
+    return xp.interp(xp.asarray(x), p.stations, p.section_depths)
 
 
 def section_depth_slope(x: ArrayLike, p: TailParameters) -> FloatArray:
@@ -87,7 +88,7 @@ def link_quadrature(p: TailParameters, nodes_per_link: int) -> tuple[FloatArray,
     if nodes_per_link < 1:
         raise ValueError(f"nodes_per_link must be >= 1, got {nodes_per_link}")
     xi, wi = np.polynomial.legendre.leggauss(nodes_per_link)
-    st = np.asarray(p.stations)
+    st = xp.asarray(p.stations)
     half = 0.5 * np.diff(st)
     mid = 0.5 * (st[1:] + st[:-1])
     x = (mid[:, None] + half[:, None] * xi[None, :]).ravel()
@@ -102,9 +103,9 @@ def deflection_basis(x: ArrayLike, p: TailParameters) -> tuple[FloatArray, Float
     h(x) = J(x)·q is the small-angle lateral deflection of the chain (REFERENCE A2). J' is taken as the
     right limit at a joint (the slope of the downstream link).
     """
-    x = np.asarray(x, dtype=float)[..., None]
-    xk = np.asarray(p.joint_positions)
-    return np.maximum(x - xk, 0.0), (x >= xk).astype(float)
+    x = xp.asarray(x)[..., None]
+    xk = xp.asarray(p.joint_positions)
+    return xp.maximum(x - xk, 0.0), xp.indicator(x, ">=", xk)
 
 
 class PeriodMeans(NamedTuple):
@@ -165,36 +166,36 @@ class DiscreteLighthill:
         ma = added_mass_per_length(x, p)
         j, jp = deflection_basis(x, p)
         wm = (w * ma)[:, None]
-        lam = (wm * j).T @ j
-        a = (wm * j).T @ jp  # ∫ m_a J J'ᵀ
-        s = (wm * jp).T @ jp  # ∫ m_a J' J'ᵀ
+        lam = xp.dot((wm * j).T, j)
+        a = xp.dot((wm * j).T, jp)  # ∫ m_a J J'ᵀ
+        s = xp.dot((wm * jp).T, jp)  # ∫ m_a J' J'ᵀ
         self.length = p.length
-        self.added_mass_te = float(added_mass_per_length(p.length, p))  # m_a(L) [kg/m]
-        self.joint_positions = np.asarray(p.joint_positions)
+        self.added_mass_te = xp.scalar(added_mass_per_length(p.length, p))  # m_a(L) [kg/m]
+        self.joint_positions = xp.asarray(p.joint_positions)
         self.arm_te = p.length - self.joint_positions  # J(L) [m]
         self.Lambda: FloatArray = 0.5 * (lam + lam.T)
         self.Omega1: FloatArray = a - a.T + self.added_mass_te * np.outer(self.arm_te, self.arm_te)
         self.Theta2: FloatArray = self.added_mass_te * np.outer(self.arm_te, np.ones(N_LINKS)) - s
         # per-link momentum integrals for the lateral forces: row i = ∫_{link i} m_a J dx, ∫ m_a J' dx
-        self._link_m1 = np.zeros((N_LINKS, N_LINKS))
-        self._link_m0 = np.zeros((N_LINKS, N_LINKS))
+        self._link_m1 = xp.zeros((N_LINKS, N_LINKS), like=ma)
+        self._link_m0 = xp.zeros((N_LINKS, N_LINKS), like=ma)
         for i in range(N_LINKS):
             on = seg == i
-            self._link_m1[i] = (w[on] * ma[on]) @ j[on]
-            self._link_m0[i] = (w[on] * ma[on]) @ jp[on]
+            self._link_m1[i] = xp.dot(w[on] * ma[on], j[on])
+            self._link_m0[i] = xp.dot(w[on] * ma[on], jp[on])
         self._ma_joint = added_mass_per_length(self.joint_positions, p)  # m_a(X_k)
         # J(X_k) rows and the upstream slope J'(X_k^-) rows (strictly upstream joints only)
-        self._arm_joint = np.maximum(self.joint_positions[:, None] - self.joint_positions[None, :], 0.0)
-        self._slope_joint_upstream = (self.joint_positions[:, None] > self.joint_positions[None, :]).astype(float)
+        self._arm_joint = xp.maximum(self.joint_positions[:, None] - self.joint_positions[None, :], 0.0)
+        self._slope_joint_upstream = xp.indicator(self.joint_positions[:, None], ">", self.joint_positions[None, :])
         self._speed_cache: tuple[float, FloatArray, FloatArray] = (math.nan, self.Omega1, self.Theta2)
         # strip integrals for the base's motion: ∫ m_a J, ∫ m_a J', ∫ m_a x J' (each (4,)) and ∫ m_a x^n, n = 0..2
-        self.lambda0: FloatArray = (w * ma) @ j
-        self.mu0: FloatArray = (w * ma) @ jp
-        self.mu1: FloatArray = (w * ma * x) @ jp
+        self.lambda0: FloatArray = xp.dot(w * ma, j)
+        self.mu0: FloatArray = xp.dot(w * ma, jp)
+        self.mu1: FloatArray = xp.dot(w * ma * x, jp)
         self.base_added_mass: tuple[float, float, float] = (
-            float(np.sum(w * ma)),
-            float(np.sum(w * ma * x)),
-            float(np.sum(w * ma * x * x)),
+            xp.scalar(xp.total(w * ma)),
+            xp.scalar(xp.total(w * ma * x)),
+            xp.scalar(xp.total(w * ma * x * x)),
         )
 
     # -- strip properties
@@ -212,6 +213,8 @@ class DiscreteLighthill:
 
         The scaled pair for the last U is cached (runs usually hold U constant); do not modify them.
         """
+        if xp.is_symbolic(U):  # symbols: no cache
+            return self.Lambda, U * self.Omega1, (U * U) * self.Theta2
         cache = self._speed_cache
         if cache[0] != U:
             U = float(U)
@@ -226,11 +229,11 @@ class DiscreteLighthill:
         The added-mass part −Λ q̈ travels with the plant's inertia (REFERENCE A5).
         """
         _, om, th = self.matrices(U)
-        return -(np.asarray(qd, dtype=float) @ om.T + np.asarray(q, dtype=float) @ th.T)
+        return -(xp.dot(xp.asarray(qd), om.T) + xp.dot(xp.asarray(q), th.T))
 
     def added_mass_loads(self, qdd: ArrayLike) -> FloatArray:
         """−Λ q̈ [N m]."""
-        return -(np.asarray(qdd, dtype=float) @ self.Lambda)
+        return -xp.dot(xp.asarray(qdd), self.Lambda)
 
     def joint_loads(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> FloatArray:
         """Q = −(Λ q̈ + Ω q̇ + Θ q) [N m], the generalised hydrodynamic joint torques (all three terms)."""
@@ -243,15 +246,15 @@ class DiscreteLighthill:
         the same values as :meth:`velocity_position_loads` (+ :meth:`base_motion_loads`), :meth:`joint_loads`,
         :meth:`thrust`, :meth:`power` and :meth:`link_lateral_forces` (the hull force is their sum, the fin's
         is link 4's, the hull yaw moment is the joint-1 load)."""
-        q = np.asarray(q, dtype=float)
-        qd = np.asarray(qd, dtype=float)
+        q = xp.asarray(q)
+        qd = xp.asarray(qd)
         vp = self.velocity_position_loads(q, qd, U)
-        if base != NO_BASE_MOTION:
+        if xp.is_symbolic(base) or base != NO_BASE_MOTION:  # symbols: traced whatever their value
             vp = vp + self.base_motion_loads(U, base)
         total = vp + self.added_mass_loads(qdd)
         ht, _, w = self.trailing_edge_kinematics(q, qd, U, base)
-        thrust = float(self.added_mass_te * (ht * w - 0.5 * w * w))
-        power = float(-(qd @ vp))
+        thrust = xp.scalar(self.added_mass_te * (ht * w - 0.5 * w * w))
+        power = xp.scalar(-xp.dot(qd, vp))
         return HydroLoads(vp, total, thrust, power, self.link_lateral_forces(q, qd, qdd, U, base))
 
     # -- kinematics at the trailing edge
@@ -260,10 +263,10 @@ class DiscreteLighthill:
     ) -> tuple[FloatArray, ...]:
         """(h_t, h_x, w) at x = L: lateral velocity J(L)·q̇ (+ v + ω L of the base) [m/s], slope θ_L = Σ q
         [rad] relative to the hull, w = h_t + U θ_L [m/s]."""
-        q = np.asarray(q, dtype=float)
-        qd = np.asarray(qd, dtype=float)
-        ht = qd @ self.arm_te + (base.velocity + base.rate * self.length)
-        hx = q.sum(axis=-1)
+        q = xp.asarray(q)
+        qd = xp.asarray(qd)
+        ht = xp.dot(qd, self.arm_te) + (base.velocity + base.rate * self.length)
+        hx = xp.total(q, axis=-1)
         return ht, hx, ht + U * hx
 
     def thrust(self, q: ArrayLike, qd: ArrayLike, U: float) -> FloatArray:
@@ -308,18 +311,20 @@ class DiscreteLighthill:
         turns there, −U² m_a(X_i) q_i); ahead of the bridge w(0⁻) is the base's lateral velocity (0 on a
         fixed hull). The sum over links is the total lateral strip force; link 4 is the caudal fin's load.
         """
-        q = np.asarray(q, dtype=float)
-        qd = np.asarray(qd, dtype=float)
-        qdd = np.asarray(qdd, dtype=float)
-        momentum_rate = qdd @ self._link_m1.T + U * (qd @ self._link_m0.T)
+        q = xp.asarray(q)
+        qd = xp.asarray(qd)
+        qdd = xp.asarray(qdd)
+        momentum_rate = xp.dot(qdd, self._link_m1.T) + U * xp.dot(qd, self._link_m0.T)
         # (m_a w) just upstream of each joint X_1..X_4, then at the TE
-        w_joint = qd @ self._arm_joint.T + U * (q @ self._slope_joint_upstream.T)
-        if base != NO_BASE_MOTION:  # ∫_link m_a = _link_m0[:, 0] and ∫_link m_a x = _link_m1[:, 0] (J_1 = x)
+        w_joint = xp.dot(qd, self._arm_joint.T) + U * xp.dot(q, self._slope_joint_upstream.T)
+        if (
+            xp.is_symbolic(base) or base != NO_BASE_MOTION
+        ):  # ∫_link m_a = _link_m0[:, 0] and ∫_link m_a x = _link_m1[:, 0] (J_1 = x)
             momentum_rate = momentum_rate + base.accel * self._link_m0[:, 0] + base.alpha * self._link_m1[:, 0]
             w_joint = w_joint + base.velocity + base.rate * self.joint_positions
         flux_in = self._ma_joint * w_joint
         _, _, w_te = self.trailing_edge_kinematics(q, qd, U, base)
-        flux_out = np.concatenate((flux_in[..., 1:], (self.added_mass_te * w_te)[..., None]), axis=-1)
+        flux_out = np.concatenate((flux_in[..., 1:], xp.asarray(self.added_mass_te * w_te)[..., None]), axis=-1)
         return -momentum_rate - U * (flux_out - flux_in)
 
     def hull_side_force_and_yaw_moment(
@@ -358,11 +363,11 @@ class DiscreteLighthill:
         """(∫ m_a w_r dx [kg m/s], ∫ x m_a w_r dx [kg m²/s]): lateral impulse of the water around the tail and
         its moment about joint 1 (z up), for the tail's own motion w_r = J q̇ + U J' q (the base's part is the
         hull's added mass, :attr:`base_added_mass`)."""
-        q = np.asarray(q, dtype=float)
-        qd = np.asarray(qd, dtype=float)
+        q = xp.asarray(q)
+        qd = xp.asarray(qd)
         return (
-            float(self.lambda0 @ qd + U * (self.mu0 @ q)),
-            float(self.Lambda[:, 0] @ qd + U * (self.mu1 @ q)),
+            xp.scalar(xp.dot(self.lambda0, qd) + U * xp.dot(self.mu0, q)),
+            xp.scalar(xp.dot(self.Lambda[:, 0], qd) + U * xp.dot(self.mu1, q)),
         )
 
     def bridge_loads(self, q: ArrayLike, qd: ArrayLike, U: float, base: BaseMotion = NO_BASE_MOTION) -> BridgeLoads:
@@ -373,12 +378,12 @@ class DiscreteLighthill:
         integrates it with its momentum), the second is shed at the TE. The thrust acts along the hull axis at
         the TE, whose lateral offset is y_TE = J(L)·q.
         """
-        q = np.asarray(q, dtype=float)
-        qd = np.asarray(qd, dtype=float)
+        q = xp.asarray(q)
+        qd = xp.asarray(qd)
         ht, _, w = self.trailing_edge_kinematics(q, qd, U, base)
-        thrust = float(self.added_mass_te * (ht * w - 0.5 * w * w))
-        side = float(-U * self.added_mass_te * w)
-        y_te = float(self.arm_te @ q)
+        thrust = xp.scalar(self.added_mass_te * (ht * w - 0.5 * w * w))
+        side = xp.scalar(-U * self.added_mass_te * w)
+        y_te = xp.scalar(xp.dot(self.arm_te, q))
         return BridgeLoads(thrust, side, self.length * side + y_te * thrust)
 
 

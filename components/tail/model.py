@@ -13,6 +13,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import lapack
 
+from biouuv.components import backend as xp
+
 from .lighthill import NO_BASE_MOTION, BaseMotion, DiscreteLighthill
 from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
 from .rigid import inertia_and_coriolis, inertia_matrix, linear_inertia_matrix, moving_base_torques
@@ -22,10 +24,17 @@ FloatArray = NDArray[np.float64]
 
 
 def solve_spd(a: ArrayLike, b: ArrayLike) -> FloatArray:
-    """x with a x = b for a symmetric positive definite ``a`` (LAPACK dposv, Cholesky; a few µs at 4×4).
+    """x with a x = b for a symmetric positive definite ``a`` (Cholesky, :func:`components.backend.solve_spd`:
+    written out, so the pythonfmu and the native FMUs take the same operations; ~10 µs at 4×4).
 
-    Falls back to LU (``numpy.linalg.solve``) if ``a`` is not positive definite.
+    Falls back to LU (``numpy.linalg.solve``) if ``a`` is not positive definite; a 2-D ``b`` (several right-hand
+    sides, :mod:`.kalman`) goes to LAPACK directly.
     """
+    if np.ndim(b) == 1:
+        x = xp.solve_spd(a, b)
+        if x is not None:
+            return x
+        return np.linalg.solve(a, b)
     _, x, info = lapack.dposv(a, b)
     if info != 0:
         return np.linalg.solve(a, b)
@@ -52,7 +61,7 @@ class TailModel:
         recoil: ArrayLike | None = None,
     ) -> None:
         self.params = params
-        self.linear = bool(linear)
+        self.linear = linear if xp.is_symbolic(linear) else bool(linear)  # a symbol: traced both ways
         self.recoil = None if recoil is None else np.asarray(recoil, dtype=float)
         self.hydro = DiscreteLighthill(params) if hydro is None else hydro
         if self.hydro.params != params:
@@ -70,13 +79,15 @@ class TailModel:
 
     def rigid_terms(self, q: ArrayLike, qd: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """(H [kg m²], c [N m]); (H(0), 0) for the linear model."""
-        if self.linear:
-            return self._h_linear.copy(), np.zeros(N_LINKS)
-        return inertia_and_coriolis(q, qd, self.params)
+        return xp.choose(
+            self.linear,
+            lambda: (self._h_linear.copy(), np.zeros(N_LINKS)),
+            lambda: inertia_and_coriolis(q, qd, self.params),
+        )
 
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q) = H(q) + Λ (− the recoil inertia, if given) [kg m²]."""
-        h = self._h_linear if self.linear else inertia_matrix(q, self.params)  # h + Λ below is a new array
+        h = xp.choose(self.linear, lambda: self._h_linear, lambda: inertia_matrix(q, self.params))  # h + Λ: new
         return self._with_recoil(h + self.hydro.Lambda)
 
     def _with_recoil(self, m: FloatArray) -> FloatArray:
@@ -89,10 +100,10 @@ class TailModel:
 
         On a moving base (the free-swimming hull) the bias is c(q, q̇ + ω e₁) + Ω q̇ + Θ q − Q_base with the
         water's load of the base's motion (:meth:`.lighthill.DiscreteLighthill.base_motion_loads`)."""
-        if base == NO_BASE_MOTION:
+        if not xp.is_symbolic(base) and base == NO_BASE_MOTION:  # symbols: the general form (equal at zero)
             h, c = self.rigid_terms(q, qd)
             return self._with_recoil(h + self.hydro.Lambda), c - self.hydro.velocity_position_loads(q, qd, U)
-        qd_abs = np.asarray(qd, dtype=float).copy()
+        qd_abs = xp.asarray(qd).copy()
         qd_abs[0] += base.rate
         h, c = self.rigid_terms(q, qd_abs)
         water = self.hydro.velocity_position_loads(q, qd, U) + self.hydro.base_motion_loads(U, base)
@@ -106,7 +117,7 @@ class TailModel:
     def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, U: float) -> FloatArray:
         """τ_total = (H + Λ) q̈ + c + Ω q̇ + Θ q [N m] for one state."""
         h, c = self.rigid_terms(q, qd)
-        return (h + self.hydro.Lambda) @ np.asarray(qdd, dtype=float) + c - self.hydro.velocity_position_loads(q, qd, U)
+        return xp.dot(h + self.hydro.Lambda, xp.asarray(qdd)) + c - self.hydro.velocity_position_loads(q, qd, U)
 
     def rigid_acceleration(self, q: ArrayLike, qd: ArrayLike, tau_in: ArrayLike, added_mass: ArrayLike) -> FloatArray:
         """q̈ [rad/s²] from (H(q) + Λ) q̈ = τ_in − c(q, q̇), Λ = ``added_mass`` given [kg m²].
@@ -115,15 +126,17 @@ class TailModel:
         loads −(Ω q̇ + Θ q) as part of ``tau_in`` (REFERENCE A5/A6).
         """
         h, c = self.rigid_terms(q, qd)
-        return solve_spd(h + np.asarray(added_mass, dtype=float), np.asarray(tau_in, dtype=float) - c)
+        return solve_spd(h + xp.asarray(added_mass), xp.asarray(tau_in) - c)
 
     def base_motion_torques(self, q: ArrayLike, base_alpha: float, base_acc: ArrayLike) -> FloatArray:
         """H(q)[:, 1] α + (∂S/∂q)ᵀ a [N m]: the inertial loads of the base's yaw acceleration α [rad/s²] (about the
         tail's z axis) and of joint 1's absolute acceleration a [m/s²] (tail axes) on the chain
         (:func:`.rigid.moving_base_torques`); the linear model takes H(0) and ∂S/∂q at q = 0."""
-        if self.linear:
-            return moving_base_torques(np.zeros(N_LINKS), self._h_linear, self.params, base_alpha, base_acc)
-        return moving_base_torques(q, inertia_matrix(q, self.params), self.params, base_alpha, base_acc)
+        return xp.choose(
+            self.linear,
+            lambda: moving_base_torques(np.zeros(N_LINKS), self._h_linear, self.params, base_alpha, base_acc),
+            lambda: moving_base_torques(q, inertia_matrix(q, self.params), self.params, base_alpha, base_acc),
+        )
 
     def moving_base_acceleration(
         self, q: ArrayLike, qd: ArrayLike, tau_in: ArrayLike, added_mass: ArrayLike, base_rate: float
@@ -136,14 +149,14 @@ class TailModel:
         the chain); ``tau_in`` holds the actuators, the water (with the base's part,
         :meth:`.lighthill.DiscreteLighthill.base_motion_loads`) and −:meth:`base_motion_torques`.
         """
-        qd_abs = np.asarray(qd, dtype=float).copy()
+        qd_abs = xp.asarray(qd).copy()
         qd_abs[0] += base_rate
         h, c = self.rigid_terms(q, qd_abs)
-        return solve_spd(h + np.asarray(added_mass, dtype=float), np.asarray(tau_in, dtype=float) - c)
+        return solve_spd(h + xp.asarray(added_mass), xp.asarray(tau_in) - c)
 
     def acceleration(self, q: ArrayLike, qd: ArrayLike, tau_total: ArrayLike, U: float) -> FloatArray:
         """q̈ [rad/s²] from (H + Λ) q̈ = τ_total − c − Ω q̇ − Θ q (τ_total: actuators + external)."""
-        tau_in = np.asarray(tau_total, dtype=float) + self.hydro.velocity_position_loads(q, qd, U)
+        tau_in = xp.asarray(tau_total) + self.hydro.velocity_position_loads(q, qd, U)
         return self.rigid_acceleration(q, qd, tau_in, self.hydro.Lambda)
 
 

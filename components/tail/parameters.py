@@ -10,8 +10,9 @@ depths are fractions of it) and the design speed 8 ft/s.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
+from biouuv.components import backend as xp
 from biouuv.units import FOOT, INCH
 
 N_LINKS = 4
@@ -22,7 +23,7 @@ DEFAULT_SPEED: float = 8.0 * FOOT
 
 def _as_float_tuple(name: str, values: object, size: int) -> tuple[float, ...]:
     try:
-        out = tuple(float(v) for v in values)  # type: ignore[attr-defined]
+        out = tuple(xp.scalar(v) for v in values)  # type: ignore[attr-defined]
     except TypeError as exc:
         raise TypeError(f"TailParameters.{name} must be a sequence of {size} numbers") from exc
     if len(out) != size:
@@ -75,9 +76,11 @@ class TailParameters:
         object.__setattr__(self, "section_depths", _as_float_tuple("section_depths", self.section_depths, N_LINKS + 1))
         if self.inertias is not None:
             object.__setattr__(self, "inertias", _as_float_tuple("inertias", self.inertias, N_LINKS))
-            if any(v < 0.0 for v in self.inertias):
-                raise ValueError(f"TailParameters.inertias must be >= 0, got {self.inertias}")
-        object.__setattr__(self, "density", float(self.density))
+        object.__setattr__(self, "density", xp.scalar(self.density))
+        if xp.is_symbolic(*(getattr(self, f.name) for f in fields(self))):
+            return  # symbols (the native generator's trace): the native FMU checks the parameters' ranges
+        if self.inertias is not None and any(v < 0.0 for v in self.inertias):
+            raise ValueError(f"TailParameters.inertias must be >= 0, got {self.inertias}")
         if any(v <= 0.0 for v in self.link_lengths):
             raise ValueError(f"TailParameters.link_lengths must be > 0, got {self.link_lengths}")
         if any(v < 0.0 for v in self.dry_masses + self.water_masses):
@@ -134,8 +137,8 @@ class TailParameters:
         controller's internal model uses ``DEFAULT_TAIL.scaled(0.75)`` or ``scaled(1.25)``. Rigid
         inertia and added mass (proportional to rho) scale together; geometry is unchanged.
         """
-        factor = float(factor)
-        if factor <= 0.0:
+        factor = xp.scalar(factor)
+        if not xp.is_symbolic(factor) and factor <= 0.0:
             raise ValueError(f"scaled(factor): factor must be > 0, got {factor}")
         return replace(
             self,

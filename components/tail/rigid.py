@@ -33,6 +33,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
+
 from .parameters import N_LINKS, TailParameters
 
 FloatArray = NDArray[np.float64]
@@ -61,12 +63,14 @@ class _Coefficients:
         def arm(i: int, a: int) -> float:  # L_{i,a}
             return com[i] if a == i else lengths[a]
 
-        h0 = np.zeros((n, n))
+        h0 = xp.zeros((n, n), like=m)
         for j in range(n):
             for k in range(n):
                 lo = max(j, k)
-                h0[j, k] = sum(inertia[i] + m[i] * sum(arm(i, a) ** 2 for a in range(lo, i + 1)) for i in range(lo, n))
-        b = np.zeros((npairs, n, n))
+                h0[j, k] = sum(
+                    inertia[i] + m[i] * sum(arm(i, a) * arm(i, a) for a in range(lo, i + 1)) for i in range(lo, n)
+                )
+        b = xp.zeros((npairs, n, n), like=m)
         d = np.zeros((npairs, n))
         for ip, (a, bb) in enumerate(PAIRS):
             weight = sum(m[i] * arm(i, a) * arm(i, bb) for i in range(a, n))
@@ -84,32 +88,37 @@ class _Coefficients:
 
 
 @lru_cache(maxsize=64)
-def _coefficients(p: TailParameters) -> _Coefficients:
+def _cached_coefficients(p: TailParameters) -> _Coefficients:
     return _Coefficients(p)
+
+
+def _coefficients(p: TailParameters) -> _Coefficients:
+    """The coefficients of ``p`` (cached for numbers; symbolic parameters are traced afresh)."""
+    return _Coefficients(p) if xp.is_symbolic(p.masses) else _cached_coefficients(p)
 
 
 def _pair_angles(q: ArrayLike) -> tuple[float, ...]:
     """The six relative angles φ_p = θ_a − θ_b in the order of :data:`PAIRS`."""
-    q2, q3, q4 = float(q[1]), float(q[2]), float(q[3])  # type: ignore[index]
+    q2, q3, q4 = xp.scalar(q[1]), xp.scalar(q[2]), xp.scalar(q[3])  # type: ignore[index]
     return (q2, q3, q4, q2 + q3, q3 + q4, q2 + q3 + q4)
 
 
 def _cos(q: ArrayLike) -> FloatArray:
-    return np.array([math.cos(a) for a in _pair_angles(q)])
+    return xp.array([xp.cos(a) for a in _pair_angles(q)])
 
 
 def _sin(q: ArrayLike) -> FloatArray:
-    return np.array([math.sin(a) for a in _pair_angles(q)])
+    return xp.array([xp.sin(a) for a in _pair_angles(q)])
 
 
 def _inertia(k: _Coefficients, cs: FloatArray) -> FloatArray:
     """H = H⁰ + Σ_p cos φ_p B^p."""
-    return (k.H0_flat + cs @ k.B_flat).reshape(N_LINKS, N_LINKS)
+    return (k.H0_flat + xp.dot(cs, k.B_flat)).reshape(N_LINKS, N_LINKS)
 
 
 def _coriolis(k: _Coefficients, sn: FloatArray, qd: FloatArray) -> FloatArray:
     """c_i = Σ_k q̇_k G_ki with G_ki = Σ_pj sin φ_p q̇_j W[p, j, k, i]."""
-    return qd @ ((sn[:, None] * qd).ravel() @ k.W_flat).reshape(N_LINKS, N_LINKS)
+    return xp.dot(qd, xp.dot((sn[:, None] * qd).ravel(), k.W_flat).reshape(N_LINKS, N_LINKS))
 
 
 def inertia_matrix(q: ArrayLike, p: TailParameters) -> FloatArray:
@@ -135,7 +144,7 @@ def coriolis_vector(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> FloatArra
 
     evaluated with the precomputed tensor W (see ``_Coefficients``).
     """
-    return _coriolis(_coefficients(p), _sin(q), np.asarray(qd, dtype=float))
+    return _coriolis(_coefficients(p), _sin(q), xp.asarray(qd))
 
 
 def inertia_and_coriolis(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> tuple[FloatArray, FloatArray]:
@@ -145,9 +154,9 @@ def inertia_and_coriolis(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> tupl
     """
     k = _coefficients(p)
     angles = _pair_angles(q)
-    cs = np.array([math.cos(a) for a in angles])
-    sn = np.array([math.sin(a) for a in angles])
-    return _inertia(k, cs), _coriolis(k, sn, np.asarray(qd, dtype=float))
+    cs = xp.array([xp.cos(a) for a in angles])
+    sn = xp.array([xp.sin(a) for a in angles])
+    return _inertia(k, cs), _coriolis(k, sn, xp.asarray(qd))
 
 
 def christoffel_matrix(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> FloatArray:
@@ -187,13 +196,13 @@ def inverse_dynamics_jacobians(
 def linear_inertia_matrix(p: TailParameters) -> FloatArray:
     """H(0) [kg m²], the linear model's constant inertia (slide "Tail Rigid Dynamics": c neglected)."""
     k = _coefficients(p)
-    return k.H0 + k.B.sum(axis=0)
+    return k.H0 + xp.total(k.B, axis=0)
 
 
 def kinetic_energy(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> float:
     """E_T = ½ q̇ᵀ H(q) q̇ [J] (links plus entrained water; no added mass)."""
-    qd = np.asarray(qd, dtype=float)
-    return 0.5 * float(qd @ inertia_matrix(q, p) @ qd)
+    qd = xp.asarray(qd)
+    return 0.5 * xp.scalar(xp.dot(xp.dot(qd, inertia_matrix(q, p)), qd))
 
 
 def link_points(q: ArrayLike, p: TailParameters) -> FloatArray:
@@ -256,9 +265,16 @@ class ChainMomenta(NamedTuple):
 
 
 @lru_cache(maxsize=64)
-def _chain_constants(p: TailParameters) -> tuple[tuple[float, ...], ...]:
-    """(masses, inertias, lengths, centres of mass) of ``p`` (its properties rebuild the tuples each call)."""
+def _cached_chain_constants(p: TailParameters) -> tuple[tuple[float, ...], ...]:
     return p.masses, p.link_inertias, p.link_lengths, p.com_distances
+
+
+def _chain_constants(p: TailParameters) -> tuple[tuple[float, ...], ...]:
+    """(masses, inertias, lengths, centres of mass) of ``p`` (its properties rebuild the tuples each call;
+    cached for numbers)."""
+    if xp.is_symbolic(p.masses):
+        return p.masses, p.link_inertias, p.link_lengths, p.com_distances
+    return _cached_chain_constants(p)
 
 
 def chain_momenta(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> ChainMomenta:
@@ -271,9 +287,9 @@ def chain_momenta(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> ChainMoment
     px = py = vx = vy = 0.0  # joint point p_i and its velocity
     sx = sy = mx = my = ang = inertia = 0.0
     for i in range(N_LINKS):
-        theta += float(q[i])  # type: ignore[index]
-        thetad += float(qd[i])  # type: ignore[index]
-        cs, sn = math.cos(theta), math.sin(theta)
+        theta += xp.scalar(q[i])  # type: ignore[index]
+        thetad += xp.scalar(qd[i])  # type: ignore[index]
+        cs, sn = xp.cos(theta), xp.sin(theta)
         gx, gy = px + com[i] * cs, py + com[i] * sn
         gvx, gvy = vx - com[i] * thetad * sn, vy + com[i] * thetad * cs
         m = masses[i]
@@ -285,7 +301,7 @@ def chain_momenta(q: ArrayLike, qd: ArrayLike, p: TailParameters) -> ChainMoment
         ang += m * (gx * gvy - gy * gvx) + inertias[i] * thetad
         px, py = px + lengths[i] * cs, py + lengths[i] * sn
         vx, vy = vx - lengths[i] * thetad * sn, vy + lengths[i] * thetad * cs
-    return ChainMomenta(float(sum(masses)), np.array([sx, sy]), inertia, np.array([mx, my]), ang)
+    return ChainMomenta(xp.scalar(sum(masses)), xp.array([sx, sy]), inertia, xp.array([mx, my]), ang)
 
 
 def first_moment_jacobian(q: ArrayLike, p: TailParameters) -> FloatArray:
@@ -298,12 +314,12 @@ def first_moment_jacobian(q: ArrayLike, p: TailParameters) -> FloatArray:
     joints = [(0.0, 0.0)]
     coms = []
     for i in range(N_LINKS):
-        theta += float(q[i])  # type: ignore[index]
-        cs, sn = math.cos(theta), math.sin(theta)
+        theta += xp.scalar(q[i])  # type: ignore[index]
+        cs, sn = xp.cos(theta), xp.sin(theta)
         jx, jy = joints[-1]
         coms.append((jx + com[i] * cs, jy + com[i] * sn))
         joints.append((jx + lengths[i] * cs, jy + lengths[i] * sn))
-    jac = np.zeros((2, N_LINKS))
+    jac = xp.zeros((2, N_LINKS), like=(theta, masses))
     mass_aft = sx = sy = 0.0
     for k in range(N_LINKS - 1, -1, -1):  # S_k = Σ_{i ≥ k} m_i g_i, M_k = Σ_{i ≥ k} m_i
         mass_aft += masses[k]
@@ -329,7 +345,7 @@ def moving_base_torques(
     caller); the rate ω enters c through q̇ + ω e₁ (done by the caller, which evaluates c anyway).
     """
     torques = h[:, 0] * base_alpha
-    ax, ay = float(base_acc[0]), float(base_acc[1])  # type: ignore[index]
-    if ax != 0.0 or ay != 0.0:
-        torques = torques + first_moment_jacobian(q, p).T @ np.array([ax, ay])
+    ax, ay = xp.scalar(base_acc[0]), xp.scalar(base_acc[1])  # type: ignore[index]
+    if xp.is_symbolic(ax, ay) or ax != 0.0 or ay != 0.0:  # symbols: traced whatever their value
+        torques = torques + xp.dot(first_moment_jacobian(q, p).T, xp.array([ax, ay]))
     return torques

@@ -25,6 +25,7 @@ the sampled loop is unstable (README "VCUUV free swimming").
 
 from __future__ import annotations
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.control import bryson_lqr_gains, computed_torque
 from biouuv.components.tail.fmu_variables import ALL_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.lighthill import BaseMotion
@@ -99,11 +100,13 @@ class TailController(BiouuvSlave):
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
     STATIC_ATTRIBUTES = ("model",)
+    #: parameters the native twin is generated for one value of (the recoil inertia needs the hull's model)
+    NATIVE_STRUCTURAL = ("free_swimming",)
 
     def setup(self) -> None:
         params = tail_parameters_from(self).scaled(self.get("model_error"))
         recoil = recoil_inertia(params) if self.get("free_swimming") else None
-        self.model = TailModel(params, linear=bool(self.get("linear")), recoil=recoil)
+        self.model = TailModel(params, linear=self.get("linear"), recoil=recoil)
         self.gains = bryson_lqr_gains(self.get("e_max"), self.get("ed_max"), self.get("v_max"))
 
     def step(self, t: float, h: float) -> None:
@@ -113,7 +116,7 @@ class TailController(BiouuvSlave):
         kp, kd = self.gains
         q, qd = self.get("q"), self.get("qd")
         q_ref, qd_ref = self.get("q_ref"), self.get("qd_ref")
-        base = BaseMotion(float(self.get("base_v")), float(self.get("base_rate")))
+        base = BaseMotion(xp.scalar(self.get("base_v")), xp.scalar(self.get("base_rate")))
         tau, parts = computed_torque(
             self.model, q, qd, q_ref, qd_ref, self.get("qdd_ref"), self.get("U"), kp, kd, self.get("tau_dist"), base
         )

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.fmu_variables import ALL_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.lighthill import BaseMotion, DiscreteLighthill
 from biouuv.components.tail.parameters import DEFAULT_SPEED, N_LINKS
@@ -124,9 +125,9 @@ class TailHydrodynamics(BiouuvSlave):
     def _loads(self):
         """The loads for the current inputs (the step and the outputs that follow it share one evaluation)."""
         key = tuple(self.values[self._inputs])
-        if self._cache is None or self._cache[0] != key:
-            q, qd, qdd, u = self.get("q"), self.get("qd"), self.get("qdd"), float(self.get("U"))
-            base = BaseMotion(*(float(self.get(name)) for name in _BASE))
+        if self._cache is None or xp.is_symbolic(key) or self._cache[0] != key:
+            q, qd, qdd, u = self.get("q"), self.get("qd"), self.get("qdd"), xp.scalar(self.get("U"))
+            base = BaseMotion(*(xp.scalar(self.get(name)) for name in _BASE))
             self._cache = (key, (self.hydro.loads(q, qd, qdd, u, base), self.hydro.bridge_loads(q, qd, u, base)))
         return self._cache[1]
 
@@ -136,19 +137,19 @@ class TailHydrodynamics(BiouuvSlave):
 
     def compute_outputs(self, t: float) -> None:
         loads, bridge = self._loads()
-        u = float(self.get("U"))
+        u = xp.scalar(self.get("U"))
         self.set("tau_hydro", loads.velocity_position)
         self.set("Lambda", self.hydro.Lambda)
         self.set("tau_total", loads.total)
         self.set("thrust", loads.thrust)
         self.set("power", loads.power)
-        self.set("hull_side_force", float(loads.link_forces.sum()))
-        self.set("hull_yaw_moment", float(loads.total[0]))
-        self.set("fin_force", float(loads.link_forces[3]))
+        self.set("hull_side_force", xp.scalar(xp.total(loads.link_forces)))
+        self.set("hull_yaw_moment", xp.scalar(loads.total[0]))
+        self.set("fin_force", xp.scalar(loads.link_forces[3]))
         mean = self.window.mean()
-        self.set("mean_thrust", float(mean[0]))
-        self.set("mean_power", float(mean[1]))
-        self.set("efficiency", float(mean[0] * u / mean[1]) if mean[1] > 0 else 0.0)
+        self.set("mean_thrust", xp.scalar(mean[0]))
+        self.set("mean_power", xp.scalar(mean[1]))
+        self.set("efficiency", xp.scalar(xp.choose(mean[1] > 0, lambda: mean[0] * u / mean[1], lambda: 0.0)))
         self.set("tau_amplitude", self.window.amplitude()[2:])
         impulse, impulse_moment = self.hydro.relative_impulse(self.get("q"), self.get("qd"), u)
         self.set("impulse", impulse)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.integrators import rk4
 from biouuv.components.tail.fmu_variables import RIGID_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.model import TailModel
@@ -83,9 +84,11 @@ class TailPlant(BiouuvSlave):
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
     STATIC_ATTRIBUTES = ("model",)
+    #: parameters the native twin is generated for one value of (the loop count of the integrator)
+    NATIVE_STRUCTURAL = ("substeps",)
 
     def setup(self) -> None:
-        self.model = TailModel(tail_parameters_from(self), linear=bool(self.get("linear")))
+        self.model = TailModel(tail_parameters_from(self), linear=self.get("linear"))
         self.q = self.get("q0")
         self.qd = self.get("qd0")
 
@@ -93,15 +96,15 @@ class TailPlant(BiouuvSlave):
         """(τ_in, Λ): the joint loads and the added mass, held over the step; on a moving base τ_in also holds
         −(the base's inertial loads) at the current state (:meth:`.model.TailModel.base_motion_torques`)."""
         tau_in = self.get("tau") + self.get("tau_hydro") + self.get("tau_ext")
-        alpha, acc = float(self.get("base_alpha")), self.get("base_acc")
-        if alpha != 0.0 or acc.any():
+        alpha, acc = xp.scalar(self.get("base_alpha")), self.get("base_acc")
+        if xp.is_symbolic(alpha, acc) or alpha != 0.0 or acc.any():  # symbols: traced whatever their value
             tau_in = tau_in - self.model.base_motion_torques(self.q, alpha, acc)
         return tau_in, self.get("Lambda").reshape(N_LINKS, N_LINKS)
 
     def _acceleration(self):
         """q̈(q, q̇, τ_in, Λ) for the current base rate (the fixed-base form when the base does not turn)."""
-        rate = float(self.get("base_rate"))
-        if rate == 0.0:
+        rate = xp.scalar(self.get("base_rate"))
+        if not xp.is_symbolic(rate) and rate == 0.0:  # symbols: the moving-base form (equal at rate 0)
             return self.model.rigid_acceleration
 
         def accel(q, qd, tau_in, added_mass):
@@ -124,8 +127,8 @@ class TailPlant(BiouuvSlave):
         self.set("q", self.q)
         self.set("qd", self.qd)
         self.set("qdd", self._acceleration()(self.q, self.qd, tau_in, added_mass))
-        self.set("kinetic_energy", float(kinetic_energy(self.q, self.qd, self.model.params)))
-        self.set("actuator_power", float(self.qd @ self.get("tau")))
+        self.set("kinetic_energy", xp.scalar(kinetic_energy(self.q, self.qd, self.model.params)))
+        self.set("actuator_power", xp.scalar(xp.dot(self.qd, self.get("tau"))))
         chain = chain_momenta(self.q, self.qd, self.model.params)
         self.set("tail_mass", chain.mass)
         self.set("first_moment", chain.first_moment)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
 from biouuv.units import DEG
 
 FloatArray = NDArray[np.float64]
@@ -39,9 +40,9 @@ def smoothstep5(t: ArrayLike, ramp_time: float) -> tuple[FloatArray, FloatArray,
         return one, np.zeros_like(t), np.zeros_like(t)
     s = np.clip(t / ramp_time, 0.0, 1.0)
     inside = (t > 0.0) & (t < ramp_time)
-    r = s**3 * (10.0 + s * (-15.0 + 6.0 * s))
-    dr = np.where(inside, 30.0 * s * s * (1.0 - s) ** 2 / ramp_time, 0.0)
-    ddr = np.where(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / ramp_time**2, 0.0)
+    r = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+    dr = np.where(inside, 30.0 * s * s * (1.0 - s) * (1.0 - s) / ramp_time, 0.0)
+    ddr = np.where(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (ramp_time * ramp_time), 0.0)
     return r, dr, ddr
 
 
@@ -55,10 +56,12 @@ class ReferenceTrajectory:
     ramp_time: float = 1.0  # [s], convention (REFERENCE A4)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "amplitudes", tuple(float(v) for v in self.amplitudes))
-        object.__setattr__(self, "phases", tuple(float(v) for v in self.phases))
+        object.__setattr__(self, "amplitudes", tuple(xp.scalar(v) for v in self.amplitudes))
+        object.__setattr__(self, "phases", tuple(xp.scalar(v) for v in self.phases))
         if len(self.amplitudes) != len(self.phases):
             raise ValueError("ReferenceTrajectory: amplitudes and phases need the same length")
+        if xp.is_symbolic(self.frequency, self.ramp_time):
+            return  # symbols (the native generator's trace): the native FMU checks the parameters' ranges
         if self.frequency <= 0.0:
             raise ValueError(f"ReferenceTrajectory.frequency must be > 0, got {self.frequency}")
         if self.ramp_time < 0.0:
@@ -76,8 +79,8 @@ class ReferenceTrajectory:
 
     def __call__(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(q, q̇, q̈) at time(s) t: shape (4,) for scalar t, (n, 4) for an array of n times."""
-        if isinstance(t, float | int):
-            return self._at(float(t))
+        if isinstance(t, float | int) or xp.is_symbolic(t):
+            return self._at(xp.scalar(t))
         t = np.asarray(t, dtype=float)
         r, dr, ddr = (v[..., None] for v in smoothstep5(t, self.ramp_time))
         a = np.asarray(self.amplitudes)
@@ -92,24 +95,29 @@ class ReferenceTrajectory:
     def _at(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The same formulas for one scalar time, in float arithmetic (the FMU's per-step call)."""
         tr = self.ramp_time
-        if t <= 0.0:
-            r = dr = ddr = 0.0
-        elif t >= tr:
-            r, dr, ddr = 1.0, 0.0, 0.0
-        else:
+
+        def ramp() -> tuple[float, float, float]:
             s = t / tr
-            r = s**3 * (10.0 + s * (-15.0 + 6.0 * s))
-            dr = 30.0 * s * s * (1.0 - s) ** 2 / tr
-            ddr = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / tr**2
+            return (
+                s * s * s * (10.0 + s * (-15.0 + 6.0 * s)),
+                30.0 * s * s * (1.0 - s) * (1.0 - s) / tr,
+                60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (tr * tr),
+            )
+
+        r, dr, ddr = xp.choose(
+            t <= 0.0,
+            lambda: (0.0, 0.0, 0.0),
+            lambda: xp.choose(t >= tr, lambda: (1.0, 0.0, 0.0), ramp),
+        )
         om = self.omega
         q, qd, qdd = [], [], []
         for a, phase in zip(self.amplitudes, self.phases, strict=True):
             ph = om * t + phase
-            sn, cs = a * math.sin(ph), a * math.cos(ph)
+            sn, cs = a * xp.sin(ph), a * xp.cos(ph)
             q.append(r * sn)
             qd.append(dr * sn + r * om * cs)
             qdd.append(ddr * sn + 2.0 * dr * om * cs - r * om * om * sn)
-        return np.array(q), np.array(qd), np.array(qdd)
+        return xp.array(q), xp.array(qd), xp.array(qdd)
 
     def steady_period(self, samples: int, start: float | None = None) -> tuple[FloatArray, ...]:
         """(t, q, q̇, q̈) at ``samples`` uniform times over one period after the ramp (end excluded)."""

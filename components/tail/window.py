@@ -4,6 +4,12 @@ Samples are taken once per communication step; a window of ``duration`` seconds 
 n = round(duration / h) samples (h the step of the first sample). With the window equal to whole periods of
 a periodic signal sampled uniformly, the mean is the period mean and the amplitude the peak |value|.
 Each sample costs O(width): a running sum gives the mean, a monotonic queue per column the peak.
+
+The window is not traceable (its length is set by the first step, its queues by the data): for the native FMUs
+it is a primitive of the C runtime (``biouuv/native/runtime/window.h``, the same algorithm: the running sum
+adds and removes the same samples in the same order, so the two agree to the last bit). When the native
+generator traces a component, :meth:`RunningWindow.add` only records the symbolic sample it is given and the
+generator supplies the mean and amplitude as symbols (:mod:`biouuv.native.trace`).
 """
 
 from __future__ import annotations
@@ -12,14 +18,16 @@ from collections import deque
 
 import numpy as np
 
+from biouuv.components import backend as xp
+
 
 class RunningWindow:
     """Sliding window of sample vectors with the mean and the peak |value| of each column."""
 
     def __init__(self, duration: float, width: int):
-        if duration <= 0:
+        if not xp.is_symbolic(duration) and duration <= 0:
             raise ValueError(f"window duration must be positive, got {duration}")
-        self.duration = float(duration)
+        self.duration = xp.scalar(duration)
         self.width = int(width)
         self.size = 0  # n, fixed by the first sample's step
         self.samples: deque[np.ndarray] = deque()
@@ -28,7 +36,10 @@ class RunningWindow:
         self.counter = 0
 
     def add(self, sample: np.ndarray, h: float) -> None:
-        """Append one sample taken over a step of ``h`` seconds."""
+        """Append one sample taken over a step of ``h`` seconds (symbols: recorded for the native generator)."""
+        if xp.is_symbolic(sample, h, self.duration):
+            self.traced_sample = xp.asarray(sample)
+            return
         sample = np.asarray(sample, dtype=float)
         if self.size == 0:
             self.size = max(1, round(self.duration / h))

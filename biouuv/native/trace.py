@@ -1,0 +1,338 @@
+"""Trace a component's own Python (its wrapper's ``setup``/``step``/``compute_outputs`` and the physics they call)
+with CasADi SX symbols, giving the three functions a native FMU evaluates.
+
+The component class is instantiated without pythonfmu; its ``get`` returns symbols — the vector ``v`` of every
+variable's value, indexed by value reference (Reals, and Integers and Booleans as 0/1 doubles) — and its ``set``
+records the expressions the outputs receive. The physics runs unchanged on them (:mod:`biouuv.components.backend`):
+
+- ``init(v) -> (x0, window durations)``: the state after :meth:`~biouuv.slave.BiouuvSlave.setup`;
+- ``step(t, h, x, v) -> (x_next, window samples)``: :meth:`~biouuv.slave.BiouuvSlave.step` on the state ``x``;
+- ``outputs(t, x, v, window means, window amplitudes) -> y``: :meth:`~biouuv.slave.BiouuvSlave.compute_outputs`,
+  one entry per output variable in value-reference order.
+
+The state is every attribute ``setup`` creates that is not in ``STATIC_ATTRIBUTES``: numbers and arrays are
+flattened into ``x`` (sorted by name); a :class:`~biouuv.components.tail.window.RunningWindow` is a primitive of
+the C runtime (its sample is a result of ``step``, its mean and amplitude arguments of ``outputs``); ``None``
+(a memo such as a cache) is not state. Every parameter is an argument, so a user can change any of them before
+initialisation, exactly as in the pythonfmu FMU; the derived quantities (the rigid coefficients, the strip
+integrals, the LQR gains) are recomputed from them inside the generated functions. Parameters a component lists
+in ``NATIVE_STRUCTURAL`` (a loop count, a switch to a model that is not traced) are taken at their default, and
+the native FMU refuses another value at initialisation.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import types
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from biouuv.components import backend
+from biouuv.components.tail.window import RunningWindow
+from biouuv.slave import BiouuvSlave, Var
+
+backend.register_symbolic(ca.SX, cos=ca.cos, sin=ca.sin, sqrt=ca.sqrt, if_else=ca.if_else, fmax=ca.fmax)
+
+_CASADI_UFUNC = ca.SX.__array_ufunc__
+
+
+def _elementwise_ufunc(self: ca.SX, ufunc: np.ufunc, method: str, *inputs: Any, **kwargs: Any) -> Any:
+    """numpy meeting a scalar SX: stay a numpy (object) array, element by element.
+
+    CasADi's own dispatch turns ``array * sx`` into an SX matrix; the physics is numpy code, so an array times a
+    symbol must remain an array of symbols (``h[:, 0] * base_alpha``). Non-scalar SX keep CasADi's behaviour.
+    """
+    if method == "__call__" and self.is_scalar() and any(isinstance(i, np.ndarray) for i in inputs):
+        wrapped = []
+        for item in inputs:
+            if isinstance(item, ca.SX):
+                cell = np.empty((), dtype=object)
+                cell[()] = item
+                wrapped.append(cell)
+            elif isinstance(item, np.ndarray):
+                wrapped.append(item.astype(object))
+            else:
+                wrapped.append(item)
+        return ufunc(*wrapped, **kwargs)
+    return _CASADI_UFUNC(self, ufunc, method, *inputs, **kwargs)
+
+
+def _cell(item: ca.SX) -> np.ndarray:
+    cell = np.empty((), dtype=object)
+    cell[()] = item
+    return cell
+
+
+def _array_aware(op: str, ufunc: np.ufunc, reflected: bool) -> Any:
+    original = getattr(ca.SX, op)
+
+    def method(self: ca.SX, other: Any) -> Any:
+        if isinstance(other, np.ndarray) and self.is_scalar():
+            args = (other.astype(object), _cell(self)) if reflected else (_cell(self), other.astype(object))
+            return ufunc(*args)
+        return original(self, other)
+
+    return method
+
+
+_CASADI_FLOAT = ca.SX.__float__
+
+
+def _strict_float(self: ca.SX) -> float:
+    """``float()`` of a symbol is an error (CasADi returns NaN): the physics must use ``backend.scalar``."""
+    if not self.is_constant():
+        raise TraceError(f"float() of the symbolic expression {str(self)[:80]}: use components.backend.scalar")
+    return _CASADI_FLOAT(self)
+
+
+# only in the generator's process (this module is never bundled into an FMU)
+ca.SX.__float__ = _strict_float
+ca.SX.__array_ufunc__ = _elementwise_ufunc
+for _op, _ufunc in (
+    ("add", np.add),
+    ("sub", np.subtract),
+    ("mul", np.multiply),
+    ("truediv", np.true_divide),
+    ("pow", np.power),
+):
+    setattr(ca.SX, f"__{_op}__", _array_aware(f"__{_op}__", _ufunc, reflected=False))
+    setattr(ca.SX, f"__r{_op}__", _array_aware(f"__r{_op}__", _ufunc, reflected=True))
+with contextlib.suppress(AttributeError):  # older CasADi has no numpy mode
+    ca.GlobalOptions.setNumpyMode(-1)  # the legacy behaviour, without its notice
+
+
+class TraceError(Exception):
+    """A component whose Python cannot be traced (the message names it and the cause)."""
+
+
+@dataclass
+class StateSlot:
+    """One state attribute: its name, its shape (``()`` for a scalar) and its offset in ``x``."""
+
+    name: str
+    shape: tuple[int, ...]
+    offset: int
+    is_tuple: bool = False
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape, dtype=int)) if self.shape else 1
+
+
+@dataclass
+class WindowSlot:
+    """A :class:`RunningWindow` state attribute (a C runtime primitive) and its width."""
+
+    name: str
+    width: int
+
+
+@dataclass
+class Trace:
+    """The traced functions of one component and the layout of their arguments."""
+
+    cls: type[BiouuvSlave]
+    states: list[StateSlot]
+    windows: list[WindowSlot]
+    structural: dict[str, Any]  # parameter name -> the value the functions were traced for
+    init: ca.Function
+    step: ca.Function
+    outputs: ca.Function
+
+    @property
+    def name(self) -> str:
+        return self.cls.__name__
+
+    @property
+    def n_states(self) -> int:
+        return sum(s.size for s in self.states)
+
+    @property
+    def output_refs(self) -> list[int]:
+        return [ref for ref, var in enumerate(self.cls.VARIABLES) if var.causality == "output"]
+
+
+def _flatten(value: Any) -> list[Any]:
+    if isinstance(value, np.ndarray):
+        return list(value.ravel())
+    return [value]
+
+
+def _sx(values: list[Any]) -> ca.SX:
+    """A column of SX from numbers and SX scalars."""
+    if not values:
+        return ca.SX(0, 1)
+    return ca.vertcat(*[ca.SX(v) if not isinstance(v, ca.SX) else v for v in values])
+
+
+class _Tracer:
+    def __init__(self, cls: type[BiouuvSlave]) -> None:
+        self.cls = cls
+        self.variables: tuple[Var, ...] = cls.VARIABLES
+        self.n = len(self.variables)
+        self.index = {var.name: ref for ref, var in enumerate(self.variables)}
+        self.slices: dict[str, tuple[int, int]] = {}
+        for ref, var in enumerate(self.variables):
+            if "[" in var.name:
+                base = var.name.split("[", 1)[0]
+                start, _ = self.slices.get(base, (ref, ref))
+                self.slices[base] = (start, ref + 1)
+        self.structural = {
+            name: self.variables[self.index[name]].start for name in getattr(cls, "NATIVE_STRUCTURAL", ())
+        }
+
+    # -- a symbolic instance
+    def instance(self, v: ca.SX) -> tuple[BiouuvSlave, dict[int, Any]]:
+        cls = self.cls
+        obj = cls.__new__(cls)
+        values = [v[i] for i in range(self.n)]
+        recorded: dict[int, Any] = {}
+        index, slices, structural = self.index, self.slices, self.structural
+
+        def get(_self: Any, name: str) -> Any:
+            if name in structural:
+                return structural[name]
+            ref = index.get(name)
+            if ref is not None:
+                return values[ref]
+            start, stop = slices[name]
+            return np.array(values[start:stop], dtype=object)
+
+        def set_(_self: Any, name: str, value: Any) -> None:
+            ref = index.get(name)
+            if ref is not None:
+                recorded[ref] = value
+                return
+            start, stop = slices[name]
+            flat = list(np.ravel(np.asarray(value, dtype=object)))
+            if len(flat) != stop - start:
+                raise TraceError(f"{cls.__name__}: {name} receives {len(flat)} values for {stop - start} elements")
+            for ref, item in zip(range(start, stop), flat, strict=True):
+                recorded[ref] = item
+
+        obj.get = types.MethodType(get, obj)  # type: ignore[method-assign]
+        obj.set = types.MethodType(set_, obj)  # type: ignore[method-assign]
+        obj.values = values
+        obj._index = dict(index)
+        obj.time = 0.0
+        return obj, recorded
+
+    def setup(self, v: ca.SX) -> tuple[BiouuvSlave, dict[int, Any], dict[str, Any]]:
+        obj, recorded = self.instance(v)
+        before = set(obj.__dict__)
+        try:
+            obj.setup()
+        except Exception as exc:
+            raise TraceError(f"{self.cls.__name__}.setup cannot be traced: {type(exc).__name__}: {exc}") from exc
+        static = set(self.cls.STATIC_ATTRIBUTES)
+        state = {k: obj.__dict__[k] for k in sorted(set(obj.__dict__) - before - static)}
+        return obj, recorded, state
+
+    def layout(self, state: dict[str, Any]) -> tuple[list[StateSlot], list[WindowSlot]]:
+        slots: list[StateSlot] = []
+        windows: list[WindowSlot] = []
+        offset = 0
+        for name, value in state.items():
+            if value is None:
+                continue
+            if isinstance(value, RunningWindow):
+                windows.append(WindowSlot(name, value.width))
+            elif isinstance(value, np.ndarray | tuple) or backend.is_symbolic(value) or isinstance(value, int | float):
+                shape = (
+                    tuple(np.shape(np.asarray(value, dtype=object))) if isinstance(value, np.ndarray | tuple) else ()
+                )
+                slot = StateSlot(name, shape, offset, isinstance(value, tuple))
+                slots.append(slot)
+                offset += slot.size
+            else:
+                raise TraceError(
+                    f"{self.cls.__name__}: state attribute {name!r} ({type(value).__name__}) cannot be traced; "
+                    "list it in STATIC_ATTRIBUTES if setup() alone sets it"
+                )
+        return slots, windows
+
+    @staticmethod
+    def load_state(obj: BiouuvSlave, slots: list[StateSlot], x: ca.SX) -> None:
+        for slot in slots:
+            items = [x[slot.offset + i] for i in range(slot.size)]
+            if slot.is_tuple:
+                setattr(obj, slot.name, tuple(items))
+            elif slot.shape:
+                setattr(obj, slot.name, np.array(items, dtype=object).reshape(slot.shape))
+            else:
+                setattr(obj, slot.name, items[0])
+
+    @staticmethod
+    def read_state(obj: BiouuvSlave, slots: list[StateSlot]) -> list[Any]:
+        out: list[Any] = []
+        for slot in slots:
+            value = getattr(obj, slot.name)
+            flat = list(value) if slot.is_tuple else _flatten(np.asarray(value, dtype=object) if slot.shape else value)
+            if len(flat) != slot.size:
+                raise TraceError(f"state {slot.name!r} changed size from {slot.size} to {len(flat)}")
+            out.extend(flat)
+        return out
+
+
+def trace_component(cls: type[BiouuvSlave]) -> Trace:
+    """Trace ``cls`` into its init/step/outputs CasADi functions (see the module docstring)."""
+    tracer = _Tracer(cls)
+    name = cls.__name__
+    v = ca.SX.sym("v", tracer.n)
+    t = ca.SX.sym("t")
+    h = ca.SX.sym("h")
+
+    # init
+    obj, _, state = tracer.setup(v)
+    slots, windows = tracer.layout(state)
+    x0 = tracer.read_state(obj, slots)
+    durations = [getattr(obj, w.name).duration for w in windows]
+    f_init = ca.Function(f"{name}_init", [v], [_sx(x0), _sx(durations)], ["v"], ["x0", "window_duration"])
+    nx = sum(s.size for s in slots)
+    x = ca.SX.sym("x", nx)
+
+    # step
+    obj, _, _ = tracer.setup(v)
+    tracer.load_state(obj, slots, x)
+    try:
+        obj.step(t, h)
+    except Exception as exc:
+        raise TraceError(f"{name}.step cannot be traced: {type(exc).__name__}: {exc}") from exc
+    x1 = tracer.read_state(obj, slots)
+    samples: list[Any] = []
+    for w in windows:
+        win = getattr(obj, w.name)
+        sample = getattr(win, "traced_sample", None)
+        if sample is None:
+            raise TraceError(f"{name}.step does not add a sample to its window {w.name!r} every step")
+        samples.extend(_flatten(sample))
+    f_step = ca.Function(f"{name}_step", [t, h, x, v], [_sx(x1), _sx(samples)], ["t", "h", "x", "v"], ["x1", "sample"])
+
+    # outputs
+    width = sum(w.width for w in windows)
+    wmean = ca.SX.sym("wmean", width)
+    wamp = ca.SX.sym("wamp", width)
+    obj, recorded, _ = tracer.setup(v)
+    tracer.load_state(obj, slots, x)
+    offset = 0
+    for w in windows:
+        win = getattr(obj, w.name)
+        mean = np.array([wmean[offset + i] for i in range(w.width)], dtype=object)
+        amp = np.array([wamp[offset + i] for i in range(w.width)], dtype=object)
+        win.mean = lambda mean=mean: mean  # type: ignore[method-assign]
+        win.amplitude = lambda amp=amp: amp  # type: ignore[method-assign]
+        offset += w.width
+    try:
+        obj.compute_outputs(t)
+    except Exception as exc:
+        raise TraceError(f"{name}.compute_outputs cannot be traced: {type(exc).__name__}: {exc}") from exc
+    refs = [ref for ref, var in enumerate(cls.VARIABLES) if var.causality == "output"]
+    missing = [cls.VARIABLES[r].name for r in refs if r not in recorded]
+    if missing:
+        raise TraceError(f"{name}.compute_outputs does not set {', '.join(missing)}")
+    y = [recorded[r] for r in refs]
+    f_out = ca.Function(f"{name}_outputs", [t, x, v, wmean, wamp], [_sx(y)], ["t", "x", "v", "wmean", "wamp"], ["y"])
+    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out)

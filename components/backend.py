@@ -1,0 +1,289 @@
+"""The arithmetic the physics is written against: numbers at run time, symbols when the native generator traces.
+
+The physics modules (``components/tail/*.py``) are the single source of every model. They are plain numpy /
+float code, except for the few operations that numbers and symbols cannot share — a sine, a branch, a linear
+solve, an interpolation, a conversion to ``float`` — and the sums, which they take from here. Each function
+looks at its argument:
+
+- a Python/numpy number or a float array: the ordinary numeric path (``math``, numpy);
+- a symbol (the type registered by :func:`register_symbolic`) or a numpy array of ``dtype=object`` holding
+  symbols: the same operation on the symbols, so that running the physics on symbols records its expression
+  graph. :mod:`biouuv.native` registers CasADi's ``SX`` and turns the graphs into C.
+
+Same bits in both flavours: the generated C evaluates the traced operations in the order Python made them, so
+the numeric path must not leave the order to a library. Matrix products and sums (:func:`dot`, :func:`total`)
+run in index order (numpy's ``@`` calls BLAS, which reorders and fuses multiply-adds; its 1-D sums are
+pairwise); the SPD solve (:func:`solve_spd`) is written out; powers are written as products (``pow`` is not
+always correctly rounded). With these, the pythonfmu and the native runs of ``vcuuv_tracking`` agree to the
+last bit on every recorded signal (tests/native/).
+
+This module imports nothing symbolic itself (the pythonfmu FMUs bundle it and must not need CasADi): the
+symbolic operations are the ones :func:`register_symbolic` installs. numpy object arrays carry the symbols
+through the physics' own elementwise algebra (``+``, ``*``, ``np.outer``, slicing), written once for both.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+_NUMBER = (float, int, np.floating, np.integer, bool, np.bool_)
+
+
+class _Symbolic:
+    """The symbolic operations (installed by :func:`register_symbolic`; ``None`` until then)."""
+
+    type: type | None = None
+    cos: Callable[[Any], Any]
+    sin: Callable[[Any], Any]
+    sqrt: Callable[[Any], Any]
+    if_else: Callable[[Any, Any, Any], Any]
+    fmax: Callable[[Any, Any], Any]
+
+
+SYMBOLIC = _Symbolic()
+
+
+def register_symbolic(
+    symbol_type: type,
+    *,
+    cos: Callable[[Any], Any],
+    sin: Callable[[Any], Any],
+    sqrt: Callable[[Any], Any],
+    if_else: Callable[[Any, Any, Any], Any],
+    fmax: Callable[[Any, Any], Any],
+) -> None:
+    """Install the symbolic scalar type and its operations (the native generator calls this once)."""
+    SYMBOLIC.type = symbol_type
+    SYMBOLIC.cos, SYMBOLIC.sin, SYMBOLIC.sqrt = cos, sin, sqrt
+    SYMBOLIC.if_else, SYMBOLIC.fmax = if_else, fmax
+
+
+def is_symbolic(*values: Any) -> bool:
+    """True if any value is a symbol, an object array or a sequence holding one (numbers: False, fast)."""
+    for v in values:
+        if isinstance(v, _NUMBER) or v is None:
+            continue
+        if isinstance(v, np.ndarray):
+            if v.dtype == object:
+                return True
+            continue
+        if SYMBOLIC.type is not None and isinstance(v, SYMBOLIC.type):
+            return True
+        if isinstance(v, (tuple, list)) and is_symbolic(*v):
+            return True
+    return False
+
+
+def scalar(x: Any) -> Any:
+    """``float(x)`` for a number (the physics' float fast paths), the symbol itself otherwise."""
+    return float(x) if isinstance(x, _NUMBER) or (isinstance(x, np.ndarray) and x.dtype != object) else x
+
+
+def asarray(x: Any) -> np.ndarray:
+    """``np.asarray(x, dtype=float)``, or an object array when ``x`` holds symbols."""
+    if isinstance(x, np.ndarray):
+        return x if x.dtype == float or x.dtype == object else x.astype(float)
+    return np.asarray(x, dtype=object) if is_symbolic(x) else np.asarray(x, dtype=float)
+
+
+def array(values: Any) -> np.ndarray:
+    """``np.array(values)`` of floats, or of objects when any entry is a symbol."""
+    return np.array(values, dtype=object) if is_symbolic(values) else np.array(values, dtype=float)
+
+
+def zeros(shape: int | tuple[int, ...], like: Any = 0.0) -> np.ndarray:
+    """Zeros of ``shape``; an object array (of float 0.0) when ``like`` is symbolic, so symbols fit in."""
+    if is_symbolic(like):
+        out = np.empty(shape, dtype=object)
+        out.fill(0.0)
+        return out
+    return np.zeros(shape)
+
+
+def _elementwise(op: Callable[[Any], Any], x: Any) -> Any:
+    if isinstance(x, np.ndarray):
+        out = np.empty(x.shape, dtype=object)
+        for idx, v in np.ndenumerate(x):
+            out[idx] = op(v)
+        return out
+    return op(x)
+
+
+def cos(x: Any) -> Any:
+    """cos x (``math.cos`` for a float, numpy for a float array)."""
+    if isinstance(x, _NUMBER):
+        return math.cos(x)
+    if isinstance(x, np.ndarray) and x.dtype != object:
+        return np.cos(x)
+    return _elementwise(lambda v: math.cos(v) if isinstance(v, _NUMBER) else SYMBOLIC.cos(v), x)
+
+
+def sin(x: Any) -> Any:
+    """sin x (``math.sin`` for a float, numpy for a float array)."""
+    if isinstance(x, _NUMBER):
+        return math.sin(x)
+    if isinstance(x, np.ndarray) and x.dtype != object:
+        return np.sin(x)
+    return _elementwise(lambda v: math.sin(v) if isinstance(v, _NUMBER) else SYMBOLIC.sin(v), x)
+
+
+def sqrt(x: Any) -> Any:
+    """√x (``math.sqrt`` for a float)."""
+    if isinstance(x, _NUMBER):
+        return math.sqrt(x)
+    if isinstance(x, np.ndarray) and x.dtype != object:
+        return np.sqrt(x)
+    return _elementwise(lambda v: math.sqrt(v) if isinstance(v, _NUMBER) else SYMBOLIC.sqrt(v), x)
+
+
+def choose(condition: Any, if_true: Callable[[], Any], if_false: Callable[[], Any]) -> Any:
+    """``if_true()`` if ``condition`` else ``if_false()``.
+
+    A number: only the chosen branch is evaluated (a Python ``if``). A symbol: both are traced and the result
+    selects between them element by element (an unselected branch's inf or NaN does not leak through).
+    Both branches must then return values of the same shape (scalars, arrays or tuples of them).
+    """
+    if not is_symbolic(condition):
+        return if_true() if condition else if_false()
+    return _select(condition, if_true(), if_false())
+
+
+def _select(condition: Any, a: Any, b: Any) -> Any:
+    if isinstance(a, tuple):
+        parts = [_select(condition, x, y) for x, y in zip(a, b, strict=True)]
+        return tuple(parts) if type(a) is tuple else type(a)(*parts)  # a NamedTuple takes its fields
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.broadcast_arrays(np.asarray(a, dtype=object), np.asarray(b, dtype=object))
+        out = np.empty(a.shape, dtype=object)
+        for idx in np.ndindex(a.shape):
+            out[idx] = SYMBOLIC.if_else(condition, a[idx], b[idx])
+        return out
+    return SYMBOLIC.if_else(condition, a, b)
+
+
+def maximum(x: Any, y: Any) -> Any:
+    """Elementwise max(x, y) (``np.maximum`` for numbers)."""
+    if not is_symbolic(x, y):
+        return np.maximum(x, y)
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=object), np.asarray(y, dtype=object))
+    out = np.empty(x.shape, dtype=object)
+    for idx in np.ndindex(x.shape):
+        out[idx] = SYMBOLIC.fmax(x[idx], y[idx])
+    return out
+
+
+def indicator(x: Any, op: str, y: Any) -> Any:
+    """1.0 where ``x op y`` holds (op one of ``>=``, ``>``), else 0.0, broadcast (a float array for numbers)."""
+    if not is_symbolic(x, y):
+        return (np.greater_equal(x, y) if op == ">=" else np.greater(x, y)).astype(float)
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=object), np.asarray(y, dtype=object))
+    out = np.empty(x.shape, dtype=object)
+    for idx in np.ndindex(x.shape):
+        a, b = x[idx], y[idx]
+        if isinstance(a, _NUMBER) and isinstance(b, _NUMBER):
+            out[idx] = float(a >= b if op == ">=" else a > b)
+        else:
+            out[idx] = SYMBOLIC.if_else(a >= b if op == ">=" else a > b, 1.0, 0.0)
+    return out
+
+
+def interp(x: Any, xp: Any, fp: Any) -> Any:
+    """Piecewise-linear interpolation (``np.interp`` for numbers; clamped to the end values outside [xp₀, xpₙ]).
+
+    Symbols: on segment j, fp_j + (fp_{j+1} − fp_j)/(xp_{j+1} − xp_j) (x − xp_j) (numpy's formula), the segment
+    chosen by comparisons; ``xp`` increasing.
+    """
+    if not is_symbolic(x, xp, fp):
+        return np.interp(x, xp, fp)
+    xs = list(xp)
+    fs = list(fp)
+
+    def one(v: Any) -> Any:
+        out = fs[-1]
+        for j in range(len(xs) - 2, -1, -1):  # the first segment whose right end lies beyond v wins
+            seg = fs[j] + (fs[j + 1] - fs[j]) / (xs[j + 1] - xs[j]) * (v - xs[j])
+            out = SYMBOLIC.if_else(v < xs[j + 1], seg, out)
+        return SYMBOLIC.if_else(v < xs[0], fs[0], out)
+
+    if isinstance(x, np.ndarray):
+        return _elementwise(one, x)
+    return one(x)
+
+
+def _ordered_sum(products: np.ndarray, out_shape: tuple[int, ...]) -> Any:
+    """Σ over the first axis of ``products`` (K, M), in the order k = 0, 1, …, K−1.
+
+    numpy sums a 2-D array's first axis row by row, in order, for floats and objects alike; a 1-D sum it does
+    pairwise (floats) or in order (objects). One column is therefore padded to two, so every sum runs in order.
+    """
+    k = products.shape[0]
+    flat = np.ascontiguousarray(products).reshape(k, -1)
+    m = flat.shape[1]
+    if m == 1:
+        flat = np.concatenate((flat, np.zeros((k, 1), dtype=flat.dtype)), axis=1)
+    out = flat.sum(axis=0)[:m].reshape(out_shape)
+    return out[()] if out.ndim == 0 else out
+
+
+def dot(a: Any, b: Any) -> Any:
+    """``a @ b`` for a (..., K) and b (K,) or (K, N), with every contraction summed in the order k = 0, 1, ….
+
+    The products are exact IEEE products and the sums run in a fixed order, for numbers and for symbols, so the
+    generated C (which evaluates the traced expressions in that order) gives the same bits as numpy (whose
+    ``@`` calls BLAS, free to reorder and to fuse multiply-adds).
+    """
+    a = a if isinstance(a, np.ndarray) else np.asarray(a, dtype=object if is_symbolic(a) else float)
+    b = b if isinstance(b, np.ndarray) else np.asarray(b, dtype=object if is_symbolic(b) else float)
+    k = a.shape[-1]
+    if b.shape[0] != k:
+        raise ValueError(f"dot: shapes {a.shape} and {b.shape} do not align")
+    if b.ndim == 1:
+        products = np.multiply(np.moveaxis(a, -1, 0), b.reshape((k,) + (1,) * (a.ndim - 1)), order="C")
+        return _ordered_sum(products, a.shape[:-1])
+    if a.ndim == 1:
+        return _ordered_sum(np.multiply(a[:, None], b, order="C"), b.shape[1:])
+    products = np.multiply(
+        np.moveaxis(a, -1, 0)[..., None], b.reshape((k,) + (1,) * (a.ndim - 1) + b.shape[1:]), order="C"
+    )
+    return _ordered_sum(products, a.shape[:-1] + b.shape[1:])
+
+
+def total(a: Any, axis: int | None = None) -> Any:
+    """``np.sum(a, axis)`` summed in index order (see :func:`dot`)."""
+    a = a if isinstance(a, np.ndarray) else np.asarray(a, dtype=object if is_symbolic(a) else float)
+    if axis is None:
+        return _ordered_sum(a.reshape(-1), ())
+    moved = np.moveaxis(a, axis, 0)
+    return _ordered_sum(moved, moved.shape[1:])
+
+
+def solve_spd(a: Any, b: Any) -> Any:
+    """x with a x = b for a symmetric positive definite ``a`` (n×n, b of n): a = L Lᵀ, then two triangular solves.
+
+    Written out, so numbers (Python floats) and symbols (the generated C) take the same IEEE operations in the
+    same order. Numbers: ``None`` if ``a`` is not positive definite (the caller falls back to LU); symbols: the
+    square root of a negative pivot gives NaN, which the native FMU reports as a discarded step.
+    """
+    symbolic = is_symbolic(a, b)
+    rows = np.asarray(a, dtype=object).tolist() if symbolic else np.asarray(a, dtype=float).tolist()
+    rhs = list(np.asarray(b, dtype=object).ravel()) if symbolic else np.asarray(b, dtype=float).tolist()
+    n = len(rows)
+    low: list[list[Any]] = [[0.0] * n for _ in range(n)]
+    for j in range(n):
+        d = rows[j][j] - sum((low[j][k] * low[j][k] for k in range(j)), 0.0)
+        if not symbolic and not d > 0.0:
+            return None
+        low[j][j] = sqrt(d)
+        for i in range(j + 1, n):
+            low[i][j] = (rows[i][j] - sum((low[i][k] * low[j][k] for k in range(j)), 0.0)) / low[j][j]
+    y: list[Any] = [0.0] * n
+    for i in range(n):
+        y[i] = (rhs[i] - sum((low[i][k] * y[k] for k in range(i)), 0.0)) / low[i][i]
+    x: list[Any] = [0.0] * n
+    for i in range(n - 1, -1, -1):
+        x[i] = (y[i] - sum((low[k][i] * x[k] for k in range(i + 1, n)), 0.0)) / low[i][i]
+    return np.array(x, dtype=object if symbolic else float)
