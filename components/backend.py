@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -65,21 +66,26 @@ def register_symbolic(
 def is_symbolic(*values: Any) -> bool:
     """True if any value is a symbol, an object array or a sequence holding one (numbers: False, fast)."""
     for v in values:
-        if isinstance(v, _NUMBER) or v is None:
+        kind = type(v)
+        if kind is float or kind is int or kind is bool or v is None:
             continue
-        if isinstance(v, np.ndarray):
+        if kind is np.ndarray:
             if v.dtype == object:
                 return True
             continue
+        if isinstance(v, _NUMBER):
+            continue
         if SYMBOLIC.type is not None and isinstance(v, SYMBOLIC.type):
             return True
-        if isinstance(v, (tuple, list)) and is_symbolic(*v):
+        if isinstance(v, tuple | list) and is_symbolic(*v):
             return True
     return False
 
 
 def scalar(x: Any) -> Any:
     """``float(x)`` for a number (the physics' float fast paths), the symbol itself otherwise."""
+    if type(x) is float:
+        return x
     return float(x) if isinstance(x, _NUMBER) or (isinstance(x, np.ndarray) and x.dtype != object) else x
 
 
@@ -115,7 +121,7 @@ def _elementwise(op: Callable[[Any], Any], x: Any) -> Any:
 
 def cos(x: Any) -> Any:
     """cos x (``math.cos`` for a float, numpy for a float array)."""
-    if isinstance(x, _NUMBER):
+    if type(x) is float or isinstance(x, _NUMBER):
         return math.cos(x)
     if isinstance(x, np.ndarray) and x.dtype != object:
         return np.cos(x)
@@ -124,7 +130,7 @@ def cos(x: Any) -> Any:
 
 def sin(x: Any) -> Any:
     """sin x (``math.sin`` for a float, numpy for a float array)."""
-    if isinstance(x, _NUMBER):
+    if type(x) is float or isinstance(x, _NUMBER):
         return math.sin(x)
     if isinstance(x, np.ndarray) and x.dtype != object:
         return np.sin(x)
@@ -133,7 +139,7 @@ def sin(x: Any) -> Any:
 
 def sqrt(x: Any) -> Any:
     """√x (``math.sqrt`` for a float)."""
-    if isinstance(x, _NUMBER):
+    if type(x) is float or isinstance(x, _NUMBER):
         return math.sqrt(x)
     if isinstance(x, np.ndarray) and x.dtype != object:
         return np.sqrt(x)
@@ -215,18 +221,28 @@ def interp(x: Any, xp: Any, fp: Any) -> Any:
 
 
 def _ordered_sum(products: np.ndarray, out_shape: tuple[int, ...]) -> Any:
-    """Σ over the first axis of ``products`` (K, M), in the order k = 0, 1, …, K−1.
+    """Σ over the first axis of ``products`` (K, ...), in the order k = 0, 1, …, K−1: ((p₀ + p₁) + p₂) + ….
 
-    numpy sums a 2-D array's first axis row by row, in order, for floats and objects alike; a 1-D sum it does
-    pairwise (floats) or in order (objects). One column is therefore padded to two, so every sum runs in order.
+    numpy sums a C-ordered 2-D array's first axis row by row, in order, for floats and objects alike; its 1-D
+    float sums are pairwise. One column is therefore padded to two, so every sum runs in order.
     """
     k = products.shape[0]
-    flat = np.ascontiguousarray(products).reshape(k, -1)
+    flat = products if products.ndim == 2 and products.flags.c_contiguous else None
+    if flat is None:
+        flat = np.ascontiguousarray(products).reshape(k, -1)
     m = flat.shape[1]
     if m == 1:
         flat = np.concatenate((flat, np.zeros((k, 1), dtype=flat.dtype)), axis=1)
-    out = flat.sum(axis=0)[:m].reshape(out_shape)
-    return out[()] if out.ndim == 0 else out
+        out = flat.sum(axis=0)
+        return out[0] if not out_shape else out[:1].reshape(out_shape)
+    out = flat.sum(axis=0)
+    return out if len(out_shape) == 1 else out.reshape(out_shape)
+
+
+def _as_array(a: Any) -> np.ndarray:
+    if type(a) is np.ndarray:
+        return a
+    return np.asarray(a, dtype=object if is_symbolic(a) else float)
 
 
 def dot(a: Any, b: Any) -> Any:
@@ -236,25 +252,37 @@ def dot(a: Any, b: Any) -> Any:
     generated C (which evaluates the traced expressions in that order) gives the same bits as numpy (whose
     ``@`` calls BLAS, free to reorder and to fuse multiply-adds).
     """
-    a = a if isinstance(a, np.ndarray) else np.asarray(a, dtype=object if is_symbolic(a) else float)
-    b = b if isinstance(b, np.ndarray) else np.asarray(b, dtype=object if is_symbolic(b) else float)
+    a = _as_array(a)
+    b = _as_array(b)
     k = a.shape[-1]
     if b.shape[0] != k:
         raise ValueError(f"dot: shapes {a.shape} and {b.shape} do not align")
+    if a.ndim == 1:
+        if b.ndim == 1:  # a scalar: ((a₀b₀ + a₁b₁) + a₂b₂) + …
+            if a.dtype != object and b.dtype != object:
+                terms = (a * b).tolist()
+                acc = terms[0]
+                for term in terms[1:]:
+                    acc = acc + term
+                return acc
+            return _ordered_sum(a * b, ())
+        return _ordered_sum(np.multiply(a[:, None], b, order="C"), b.shape[1:])
+    if a.ndim == 2:
+        if b.ndim == 1:
+            return _ordered_sum(np.multiply(a.T, b[:, None], order="C"), a.shape[:1])
+        if b.ndim == 2:
+            return _ordered_sum(np.multiply(a.T[:, :, None], b[:, None, :], order="C"), (a.shape[0], b.shape[1]))
     if b.ndim == 1:
         products = np.multiply(np.moveaxis(a, -1, 0), b.reshape((k,) + (1,) * (a.ndim - 1)), order="C")
         return _ordered_sum(products, a.shape[:-1])
-    if a.ndim == 1:
-        return _ordered_sum(np.multiply(a[:, None], b, order="C"), b.shape[1:])
-    products = np.multiply(
-        np.moveaxis(a, -1, 0)[..., None], b.reshape((k,) + (1,) * (a.ndim - 1) + b.shape[1:]), order="C"
-    )
+    shape = (k,) + (1,) * (a.ndim - 1) + b.shape[1:]
+    products = np.multiply(np.moveaxis(a, -1, 0)[..., None], b.reshape(shape), order="C")
     return _ordered_sum(products, a.shape[:-1] + b.shape[1:])
 
 
 def total(a: Any, axis: int | None = None) -> Any:
     """``np.sum(a, axis)`` summed in index order (see :func:`dot`)."""
-    a = a if isinstance(a, np.ndarray) else np.asarray(a, dtype=object if is_symbolic(a) else float)
+    a = _as_array(a)
     if axis is None:
         return _ordered_sum(a.reshape(-1), ())
     moved = np.moveaxis(a, axis, 0)
@@ -265,25 +293,47 @@ def solve_spd(a: Any, b: Any) -> Any:
     """x with a x = b for a symmetric positive definite ``a`` (n×n, b of n): a = L Lᵀ, then two triangular solves.
 
     Written out, so numbers (Python floats) and symbols (the generated C) take the same IEEE operations in the
-    same order. Numbers: ``None`` if ``a`` is not positive definite (the caller falls back to LU); symbols: the
-    square root of a negative pivot gives NaN, which the native FMU reports as a discarded step.
+    same order (every sum starts from 0.0 and adds in index order). Numbers: ``None`` if ``a`` is not positive
+    definite (the caller falls back to LU); symbols: the square root of a negative pivot gives NaN, which the
+    native FMU reports as a discarded step.
     """
     symbolic = is_symbolic(a, b)
-    rows = np.asarray(a, dtype=object).tolist() if symbolic else np.asarray(a, dtype=float).tolist()
-    rhs = list(np.asarray(b, dtype=object).ravel()) if symbolic else np.asarray(b, dtype=float).tolist()
-    n = len(rows)
-    low: list[list[Any]] = [[0.0] * n for _ in range(n)]
-    for j in range(n):
-        d = rows[j][j] - sum((low[j][k] * low[j][k] for k in range(j)), 0.0)
-        if not symbolic and not d > 0.0:
-            return None
-        low[j][j] = sqrt(d)
-        for i in range(j + 1, n):
-            low[i][j] = (rows[i][j] - sum((low[i][k] * low[j][k] for k in range(j)), 0.0)) / low[j][j]
-    y: list[Any] = [0.0] * n
+    dtype = object if symbolic else float
+    rows = np.asarray(a, dtype=dtype).tolist()
+    rhs = np.asarray(b, dtype=dtype).ravel().tolist()
+    x = _cholesky_solver(len(rows))(rows, rhs, sqrt if symbolic else math.sqrt, not symbolic)
+    return None if x is None else np.array(x, dtype=dtype)
+
+
+@lru_cache(maxsize=8)
+def _cholesky_solver(n: int) -> Callable[..., list[Any] | None]:
+    """The n×n Cholesky solve as straight-line Python (written once per n; 4× faster than loops at n = 4).
+
+    l_jj = √(a_jj − Σ_{k<j} l_jk²), l_ij = (a_ij − Σ_{k<j} l_ik l_jk) / l_jj, then L y = b, Lᵀ x = y; every Σ
+    starts from 0.0 and adds in index order.
+    """
+
+    def chain(terms: list[str]) -> str:
+        acc = "0.0"
+        for term in terms:
+            acc = f"({acc} + {term})"
+        return acc
+
+    lines = ["def solve(a, b, sqrt, check):"]
     for i in range(n):
-        y[i] = (rhs[i] - sum((low[i][k] * y[k] for k in range(i)), 0.0)) / low[i][i]
-    x: list[Any] = [0.0] * n
+        lines.append(f"    {', '.join(f'a{i}_{j}' for j in range(n))}, = a[{i}]")
+    lines.append(f"    {', '.join(f'b{i}' for i in range(n))}, = b")
+    for j in range(n):
+        lines.append(f"    d = a{j}_{j} - {chain([f'l{j}_{k} * l{j}_{k}' for k in range(j)])}")
+        lines.append("    if check and not d > 0.0:\n        return None")
+        lines.append(f"    l{j}_{j} = sqrt(d)")
+        for i in range(j + 1, n):
+            lines.append(f"    l{i}_{j} = (a{i}_{j} - {chain([f'l{i}_{k} * l{j}_{k}' for k in range(j)])}) / l{j}_{j}")
+    for i in range(n):
+        lines.append(f"    y{i} = (b{i} - {chain([f'l{i}_{k} * y{k}' for k in range(i)])}) / l{i}_{i}")
     for i in range(n - 1, -1, -1):
-        x[i] = (y[i] - sum((low[k][i] * x[k] for k in range(i + 1, n)), 0.0)) / low[i][i]
-    return np.array(x, dtype=object if symbolic else float)
+        lines.append(f"    x{i} = (y{i} - {chain([f'l{k}_{i} * x{k}' for k in range(i + 1, n)])}) / l{i}_{i}")
+    lines.append(f"    return [{', '.join(f'x{i}' for i in range(n))}]")
+    namespace: dict[str, Any] = {}
+    exec("\n".join(lines), namespace)  # noqa: S102 - our own text, built above
+    return namespace["solve"]

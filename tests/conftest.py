@@ -19,7 +19,7 @@ import pytest
 from support import FIXTURES, ROOT, THIRDPARTY, load_tool
 
 #: fixtures that need gcc: the C FMUs, and the module that compiles them (their tests get the marker ``c_fixtures``)
-C_FIXTURE_NAMES = {"c_fixtures", "c_fmus", "crasher", "build_module"}
+C_FIXTURE_NAMES = {"c_fixtures", "c_fmus", "crasher", "build_module", "native_fmus"}
 GCC_MISSING = (
     "gcc is not installed, and {n} selected tests need the C test fixtures it builds (tools/c_fmus): "
     "install it (Debian/Ubuntu: apt install gcc; Fedora: dnf install gcc; macOS: xcode-select --install), "
@@ -69,6 +69,17 @@ def fmu_dir() -> Path:
     with _exclusive(ROOT / "fmus"):
         build(None, ROOT / "fmus")
     return ROOT / "fmus"
+
+
+@pytest.fixture(scope="session")
+def native_fmus(fmu_dir: Path) -> dict[str, Path]:
+    """The native twins (biouuv build --native) in fmus/native/, built from the current sources: {name: path}."""
+    if shutil.which("gcc") is None:
+        pytest.fail(GCC_MISSING.format(n="these"), pytrace=False)
+    from biouuv.native.build import build_native
+
+    with _exclusive(fmu_dir / "native"):
+        return {name: path for name, path, _ in build_native(None, fmu_dir / "native")}
 
 
 @pytest.fixture(scope="session")

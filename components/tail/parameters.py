@@ -77,7 +77,9 @@ class TailParameters:
         if self.inertias is not None:
             object.__setattr__(self, "inertias", _as_float_tuple("inertias", self.inertias, N_LINKS))
         object.__setattr__(self, "density", xp.scalar(self.density))
-        if xp.is_symbolic(*(getattr(self, f.name) for f in fields(self))):
+        symbolic = xp.is_symbolic(*(getattr(self, f.name) for f in fields(self)))
+        object.__setattr__(self, "symbolic", symbolic)  # not a field: read by the physics' caches
+        if symbolic:
             return  # symbols (the native generator's trace): the native FMU checks the parameters' ranges
         if self.inertias is not None and any(v < 0.0 for v in self.inertias):
             raise ValueError(f"TailParameters.inertias must be >= 0, got {self.inertias}")

@@ -94,7 +94,7 @@ def _cached_coefficients(p: TailParameters) -> _Coefficients:
 
 def _coefficients(p: TailParameters) -> _Coefficients:
     """The coefficients of ``p`` (cached for numbers; symbolic parameters are traced afresh)."""
-    return _Coefficients(p) if xp.is_symbolic(p.masses) else _cached_coefficients(p)
+    return _Coefficients(p) if p.symbolic else _cached_coefficients(p)
 
 
 def _pair_angles(q: ArrayLike) -> tuple[float, ...]:
@@ -272,7 +272,7 @@ def _cached_chain_constants(p: TailParameters) -> tuple[tuple[float, ...], ...]:
 def _chain_constants(p: TailParameters) -> tuple[tuple[float, ...], ...]:
     """(masses, inertias, lengths, centres of mass) of ``p`` (its properties rebuild the tuples each call;
     cached for numbers)."""
-    if xp.is_symbolic(p.masses):
+    if p.symbolic:
         return p.masses, p.link_inertias, p.link_lengths, p.com_distances
     return _cached_chain_constants(p)
 
