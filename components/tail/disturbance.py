@@ -14,9 +14,11 @@ Jacobian, τ_ext = J_finᵀ n(θ_4) F (n = (−sin θ_4, cos θ_4) the fin norma
 Shapes (all zero before ``start_time``; deterministic functions of t):
 - ``"step"``:   F = F₀
 - ``"sine"``:   F = F₀ sin(2π f (t − t₀) + φ)
-- ``"random"``: piecewise constant, F = F₀ u_n on [t₀ + n T_h, t₀ + (n+1) T_h), u_n ~ U(−1, 1) drawn from
-  a generator seeded with (seed, n): bounded by F₀, white up to ≈ 1/T_h (band-limited by the hold),
-  independent of how often or in which order it is evaluated (no state to save).
+- ``"random"``: piecewise constant, F = F₀ u_n on [t₀ + n T_h, t₀ + (n+1) T_h), u_n ∈ [−1, 1) is draw n of
+  (seed, stream ``STREAM_TORQUE_DISTURBANCE``) of the counter-based generator
+  (:mod:`biouuv.components.counter_rng`, the same bits in the native FMUs' C): bounded by F₀, white up to
+  ≈ 1/T_h (band-limited by the hold), independent of how often or in which order it is evaluated (no state
+  to save).
 - ``"none"``:   F = 0.
 """
 
@@ -29,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from biouuv.units import INCH_POUND_FORCE
 
+from ..counter_rng import STREAM_TORQUE_DISTURBANCE, unit_uniform
 from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
 from .rigid import point_jacobian
 
@@ -107,7 +110,7 @@ class FinDisturbance:
         if self.shape == "sine":
             return self.force_amplitude * math.sin(2.0 * math.pi * self.frequency * tau + self.phase)
         n = math.floor(tau / self.hold)
-        u = float(np.random.default_rng([self.seed, n]).uniform(-1.0, 1.0))
+        u = unit_uniform(self.seed, STREAM_TORQUE_DISTURBANCE, n)
         return self.force_amplitude * u
 
     def caudal_moment(self, t: float) -> float:

@@ -13,19 +13,21 @@ rad, Bryson's "max sensor noise" e_max). The rate comes from its own sensor, nev
 the quantised angle (**estimate**: 12 bits over ±4 rad/s, about 4× the largest reference joint rate
 1.07 rad/s; Δ ≈ 1.95·10⁻³ rad/s; N = 10, ≈ ±0.02 rad/s ≈ the documents' ė_max = 0.019 rad/s).
 
-Noise comes from one seeded ``numpy.random.Generator`` (PCG64) per sensor, 4 angle draws then 4 rate
-draws per call, so a run is reproducible and its state can be saved and restored exactly.
+Noise comes from the counter-based generator of :mod:`biouuv.components.counter_rng` (Philox4x64-10, the
+same bits in the native FMUs' C): reading k (k = 0, 1, … counts the calls) takes the draws 8k … 8k + 7 of
+(``seed``, stream ``STREAM_JOINT_SENSOR``), 4 angle draws then 4 rate draws, so a run is reproducible and its
+whole state is the count k.
 """
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..counter_rng import STREAM_JOINT_SENSOR, unit_uniforms
 from .parameters import N_LINKS
 
 FloatArray = NDArray[np.float64]
@@ -84,11 +86,14 @@ class JointSensor:
         self.rate = rate
         self.seed = int(seed)
         self.n_joints = int(n_joints)
-        self._rng = np.random.default_rng(self.seed)
+        self.sample = 0
 
     def draw_noise(self) -> FloatArray:
-        """One sample's unit noise in [−1, 1]: 4 angle draws then 4 rate draws (advances the generator)."""
-        return self._rng.uniform(-1.0, 1.0, 2 * self.n_joints)
+        """One sample's unit noise in [−1, 1): 4 angle draws then 4 rate draws (advances the sample count)."""
+        n = 2 * self.n_joints
+        noise = unit_uniforms(self.seed, STREAM_JOINT_SENSOR, n * self.sample, n)
+        self.sample += 1
+        return noise
 
     def read(self, q: ArrayLike, qd: ArrayLike, noise: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """(q_meas, q̇_meas) for the true (q, q̇) with the unit noise of :meth:`draw_noise`."""
@@ -106,13 +111,13 @@ class JointSensor:
         return self.read(q, qd, self.draw_noise())
 
     def get_state(self) -> dict[str, Any]:
-        """Everything that changes between calls (the generator state), deep-copied."""
-        return {"rng": copy.deepcopy(self._rng.bit_generator.state)}
+        """Everything that changes between calls: the sample count."""
+        return {"sample": self.sample}
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state from :meth:`get_state`; the following readings repeat exactly."""
-        self._rng.bit_generator.state = copy.deepcopy(state["rng"])
+        self.sample = int(state["sample"])
 
     def reset(self) -> None:
-        """Back to the freshly seeded generator."""
-        self._rng = np.random.default_rng(self.seed)
+        """Back to the first sample."""
+        self.sample = 0
