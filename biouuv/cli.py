@@ -116,10 +116,20 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from biouuv.cosim.engine import RunOptions, bind_scenario, run_bound
     from biouuv.cosim.single import is_fmu_file, scenario_for_fmu
     from biouuv.scenario import load_scenario
-    from biouuv.ssp import is_ssp, load_ssp, warn_stderr
+    from biouuv.ssp import NothingToSimulateError, is_ssp, load_ssp, warn_stderr
 
+    ssp_report: list[str] = []  # the start values an SSP resolves, with their sources (printed by --plan)
     if is_ssp(args.scenario):  # an SSP archive: converted to a Scenario, run by the same engine
-        scenario = load_ssp(Path(args.scenario), args.set, warn=warn_stderr, step=args.step, stop=args.stop_time)
+        try:
+            scenario = load_ssp(
+                Path(args.scenario), args.set, warn=warn_stderr, step=args.step, stop=args.stop_time, report=ssp_report
+            )
+        except NothingToSimulateError as exc:
+            if not args.plan:
+                raise
+            _out("\n".join(exc.report))
+            _out("nothing to simulate: the SSP has no components")
+            return 0
     elif is_fmu_file(args.scenario):  # one FMU alone, on its DefaultExperiment
         scenario = scenario_for_fmu(Path(args.scenario), args.set, step=args.step, warn=warn_stderr)
     else:
@@ -137,6 +147,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     system = bind_scenario(scenario, options)
     if args.plan:
         system.close()
+        if ssp_report:
+            _out("\n".join(ssp_report))
         _out(system.plan.describe(system.experiment.step))
         return 0
     result = run_bound(system, options)

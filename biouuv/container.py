@@ -122,6 +122,8 @@ def _refuse(system: BoundSystem) -> None:
                 f"connection {c} converts '{c.source.unit}' to '{c.target.unit}' (×{c.factor:g}): the container "
                 "copies values without conversion — give both ends the same unit"
             )
+        if c.mapping:
+            problems.append(f"connection {c} maps its values through a table: the container copies values unchanged")
     for name, comp in system.components.items():
         if comp.rate != 1:
             problems.append(

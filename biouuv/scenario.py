@@ -70,7 +70,14 @@ COMPONENT_KEYS = {
 }
 MAX_RETRY_HALVINGS = 30
 MAX_ITERATIONS = 100_000  # passes of an algebraic loop per communication point
-CONNECTION_KEYS = {"from": "str", "to": "str", "factor": "number", "offset": "number", "convert_units": "bool"}
+CONNECTION_KEYS = {
+    "from": "str",
+    "to": "str",
+    "factor": "number",
+    "offset": "number",
+    "convert_units": "bool",
+    "map": "list",
+}
 EVENT_KEYS = {"time": "number", "set": "map", "bias": "map", "description": "str"}
 #: keys every check may have; each metric adds its own key (the limit) from :data:`biouuv.checks.METRICS`
 CHECK_KEYS = {
@@ -265,6 +272,10 @@ class ConnectionSpec:
     factor: float = 1.0
     offset: float = 0.0
     convert_units: bool = True
+    #: a mapping transformation (SSP's ssc:BooleanMappingTransformation / IntegerMappingTransformation):
+    #: (source value, target value) pairs for a Boolean or integer (Enumeration) connection (YAML:
+    #: ``map: [[0, 2], [1, 3]]``); a value the table does not list passes unchanged
+    mapping: tuple[tuple[Any, Any], ...] = ()
 
     def __str__(self) -> str:
         return f"{self.source} -> {self.target}"
@@ -714,7 +725,7 @@ def _read_component_options(r: _Reader, spec: ComponentSpec, c: dict, cm: Locate
 
 def _read_connections(r: _Reader, conn_list: LocatedList) -> list[ConnectionSpec]:
     """``connections:``: ``a.x -> b.y`` or ``{from: a.x, to: b.y}`` (with optional ``factor``, ``offset``,
-    ``convert_units``: a linear transformation, see :class:`ConnectionSpec`)."""
+    ``convert_units``: a linear transformation; or ``map``: a mapping transformation; see :class:`ConnectionSpec`)."""
     connections: list[ConnectionSpec] = []
     for i, item in enumerate(conn_list):
         line = conn_list.item_lines[i]
@@ -731,11 +742,28 @@ def _read_connections(r: _Reader, conn_list: LocatedList) -> list[ConnectionSpec
             dst_text = r.typed(item, "to", "str", key)
             transform = {k: r.typed(item, k, CONNECTION_KEYS[k], key) for k in CONNECTION_KEYS if k in item}
             transform = {k: v for k, v in transform.items() if k not in ("from", "to")}
+            if "map" in transform:
+                transform["mapping"] = _read_value_map(r, transform.pop("map"), item.key_lines["map"], f"{key}.map")
         else:
             raise r.fail(f"expected 'a.x -> b.y' or {{from: a.x, to: b.y}}, found {_describe(item)}", line, key)
         src, dst = r.signal(src_text, line, key), r.signal(dst_text, line, key)
         connections.append(ConnectionSpec(src, dst, line, **transform))
     return connections
+
+
+def _read_value_map(r: _Reader, table: list, line: int, key: str) -> tuple[tuple[Any, Any], ...]:
+    """A connection's ``map: [[source value, target value], ...]``: Booleans to Booleans or integers to
+    integers, each source value once."""
+    pairs = tuple(tuple(pair) for pair in table if isinstance(pair, list) and len(pair) == 2)
+    values = [v for pair in pairs for v in pair]
+    if not pairs or len(pairs) != len(table) or not all(isinstance(v, int) for v in values):
+        raise r.fail("a map is a list of [source value, target value] pairs of Booleans or of integers", line, key)
+    if len({isinstance(v, bool) for v in values}) != 1:
+        raise r.fail("a map takes Booleans to Booleans or integers to integers, not a mix", line, key)
+    sources = [a for a, _ in pairs]
+    if len(set(sources)) != len(sources):
+        raise r.fail("a map lists a source value twice", line, key)
+    return pairs
 
 
 def _read_events(r: _Reader, ev_list: LocatedList, start: float, stop: float) -> list[EventSpec]:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from biouuv.scenario import ConnectionSpec, Scenario, ScenarioError, SignalRef, did_you_mean
 
@@ -34,7 +34,9 @@ SOURCE_CAUSALITIES = ("output", "calculatedParameter", "parameter")
 
 @dataclass(frozen=True)
 class Connection:
-    """A resolved connection: value_target = factor · value_source + offset (unit conversion)."""
+    """A resolved connection: value_target = factor · value_source + offset (unit conversion), or, for a
+    Boolean or integer connection with a ``mapping``, the table's target value (a value it does not list
+    passes unchanged)."""
 
     source_instance: str
     source: VariableInfo
@@ -43,6 +45,7 @@ class Connection:
     factor: float
     offset: float
     line: int
+    mapping: tuple[tuple[Any, Any], ...] = ()
 
     def __str__(self) -> str:
         return f"{self.source_instance}.{self.source.name} -> {self.target_instance}.{self.target.name}"
@@ -84,6 +87,8 @@ class Plan:
             conv = f"  [unit {conn.source.unit} → {conn.target.unit}, ×{conn.factor:g}]" if conn.converts else ""
             if conn.converts and conn.offset != 0.0:
                 conv = f"  [y = {conn.factor:g}·x + {conn.offset:g}]"
+            if conn.mapping:
+                conv = "  [map " + ", ".join(f"{a}→{b}" for a, b in conn.mapping) + "]"
             mark = "  ONE-STEP DELAY" if text in self.delayed else ""
             lines.append(f"  {text}: {self.timing[text]}{conv}{mark}")
         if self.refresh:
@@ -230,10 +235,30 @@ def resolve_connections(scenario: Scenario, descriptions: dict[str, FmuDescripti
             raise scenario.error(
                 f"a factor or offset needs Real variables; {spec.source} is {src.fmi_type}", spec.line, key
             )
+        if spec.mapping:
+            _check_mapping(scenario, spec, src, key, transformed)
         fed[target_key] = spec
         factor, offset = spec.factor * conversion[0], spec.factor * conversion[1] + spec.offset
-        resolved.append(Connection(spec.source.instance, src, spec.target.instance, dst, factor, offset, spec.line))
+        resolved.append(
+            Connection(spec.source.instance, src, spec.target.instance, dst, factor, offset, spec.line, spec.mapping)
+        )
     return resolved
+
+
+def _check_mapping(scenario: Scenario, spec: ConnectionSpec, src: VariableInfo, key: str, linear: bool) -> None:
+    """A mapping transformation needs a Boolean connection with a Boolean table or an integer (Enumeration)
+    one with an integer table, and no factor or offset beside it."""
+    booleans = isinstance(spec.mapping[0][0], bool)
+    if linear:
+        raise scenario.error("a connection has either a map or a factor/offset, not both", spec.line, key)
+    if src.type not in ("Boolean", "Integer") or (src.type == "Boolean") != booleans:
+        table = "Boolean" if booleans else "integer"
+        raise scenario.error(
+            f"a map of {table} values on a {src.fmi_type} connection ({spec.source}): a map takes Booleans to "
+            "Booleans or integers (Enumeration values) to integers",
+            spec.line,
+            key,
+        )
 
 
 def _tarjan(nodes: Sequence[str], edges: dict[str, list[str]]) -> list[list[str]]:

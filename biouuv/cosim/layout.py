@@ -41,8 +41,9 @@ class InputFeed:
 class SlowLink:
     """A connection that is not Float64 (Float32, the integers, Enumeration, Boolean, String, Binary): the
     value is got and set through the variables' own getter and setter at every step. A Real (Float32) value
-    is converted like an :class:`InputFeed` (factor, offset, an event's bias); ``override`` is a ``set``
-    event's constant."""
+    is converted like an :class:`InputFeed` (factor, offset, an event's bias); a Boolean or integer one goes
+    through its ``mapping`` table, if any (a value it does not list passes unchanged); ``override`` is a
+    ``set`` event's constant."""
 
     source: Node
     source_var: VariableInfo
@@ -51,6 +52,7 @@ class SlowLink:
     offset: float = 0.0
     bias: float = 0.0
     override: Any = None
+    mapping: dict[Any, Any] = field(default_factory=dict)
 
     def value(self) -> Any:
         if self.override is not None:
@@ -58,6 +60,8 @@ class SlowLink:
         value = self.source.instance.get_value(self.source_var)
         if self.target_var.type == "Real":
             return value * self.factor + self.offset + self.bias
+        if self.mapping:
+            return self.mapping.get(value, value)
         return value
 
 
@@ -227,6 +231,13 @@ def build_nodes(system: BoundSystem, layout: Layout, instances: Mapping[str, Any
         nodes[name] = node
     for name, conns in layout.other_inputs.items():
         for conn in conns:
-            link = SlowLink(nodes[conn.source_instance], conn.source, conn.target, conn.factor, conn.offset)
+            link = SlowLink(
+                nodes[conn.source_instance],
+                conn.source,
+                conn.target,
+                conn.factor,
+                conn.offset,
+                mapping=dict(conn.mapping),
+            )
             nodes[name].slow_inputs.append(link)
     return nodes

@@ -58,7 +58,7 @@ from biouuv.ssp.common import (
     warning_collector,
 )
 from biouuv.ssp.export import SspExport, export_ssp, scenario_extras, write_ssp
-from biouuv.ssp.load import load_ssp
+from biouuv.ssp.load import NothingToSimulateError, load_ssp
 
 
 def is_ssp(path: Path | str) -> bool:
@@ -104,6 +104,7 @@ __all__ = [
     "SSD",
     "SSM",
     "SSV",
+    "NothingToSimulateError",
     "SspError",
     "SspExport",
     "export_ssp",

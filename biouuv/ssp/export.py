@@ -272,6 +272,12 @@ def _connections(system: BoundSystem, ssd_system: etree._Element) -> None:
             # the conversion our master derives from the FMUs' units, made explicit for every tool
             con.set("suppressUnitConversion", "true")
             etree.SubElement(con, q(SSC, "LinearTransformation"), factor=num(c.factor), offset=num(c.offset))
+        if c.mapping:  # SSP 1.0 §5.3.3 mapping transformations (Boolean, or integer values of Integer/Enumeration)
+            kind = "BooleanMappingTransformation" if c.source.type == "Boolean" else "IntegerMappingTransformation"
+            table = etree.SubElement(con, q(SSC, kind))
+            for a, b in c.mapping:
+                text = (lambda v: str(v).lower()) if kind.startswith("Boolean") else str
+                etree.SubElement(table, q(SSC, "MapEntry"), source=text(a), target=text(b))
 
 
 def _experiment(system: BoundSystem, root: etree._Element, events: list[BoundEvent]) -> None:

@@ -232,33 +232,34 @@ def test_foreign_ssp_runs(fmu_dir, tmp_path):
 
 
 UNSUPPORTED = {
-    "nested system": (
-        "</ssd:Elements>",
-        '<ssd:System name="Inner"/></ssd:Elements>',
-        "nested system 'Inner'",
-    ),
     "signal dictionary": (
         "</ssd:Elements>",
         '<ssd:SignalDictionaryReference name="bus" dictionary="d"/></ssd:Elements>',
         "signal dictionaries",
     ),
-    "system connector": (
+    "unknown system connector": (
         '<ssd:Connection startElement="Plant-1" startConnector="F" endElement="controller" endConnector="u"/>',
         '<ssd:Connection startElement="Plant-1" startConnector="F" endConnector="force_in"/>',
-        "connection to the system's own connector 'force_in' is not supported",
+        "SystemStructure.ssd: line 29: system 'Root' has no connector 'force_in'",
     ),
-    "parameter mapping transformation": (
+    "empty mapping transformation": (
         '<ssd:ParameterBinding source="params/plant.ssv" prefix="Plant."/>',
         '<ssd:ParameterBinding source="params/plant.ssv" prefix="Plant."><ssd:ParameterMapping>'
         '<ssm:ParameterMapping xmlns:ssm="http://ssp-standard.org/SSP1/SystemStructureParameterMapping">'
         '<ssm:MappingEntry source="Plant.m" target="Plant.m"><ssc:IntegerMappingTransformation/></ssm:MappingEntry>'
         "</ssm:ParameterMapping></ssd:ParameterMapping></ssd:ParameterBinding>",
-        "mapping transformation <IntegerMappingTransformation> is not supported",
+        "SystemStructure.ssd: line 14: <IntegerMappingTransformation> has no MapEntry element",
     ),
-    "boolean mapping": (
+    "boolean mapping on a Real connection": (
         'endElement="controller" endConnector="y"/>',
-        'endElement="controller" endConnector="y"><ssc:BooleanMappingTransformation/></ssd:Connection>',
-        "connection transformation <BooleanMappingTransformation> is not supported",
+        'endElement="controller" endConnector="y"><ssc:BooleanMappingTransformation>'
+        '<ssc:MapEntry source="true" target="false"/></ssc:BooleanMappingTransformation></ssd:Connection>',
+        "SystemStructure.ssd: line 28: a boolean transformation on the connection from Plant_1.x, which is Real",
+    ),
+    "unknown transformation": (
+        'endElement="controller" endConnector="y"/>',
+        'endElement="controller" endConnector="y"><ssc:SplineTransformation/></ssd:Connection>',
+        "SystemStructure.ssd: line 28: transformation <SplineTransformation> is not supported",
     ),
     "connector unit": (
         '<ssd:Connector name="y" kind="input"><ssc:Real unit="m"/>',
@@ -289,12 +290,12 @@ def test_unsupported_features_are_named(feature, fmu_dir, tmp_path):
 
 
 def test_unsupported_feature_exits_2_with_one_paragraph(fmu_dir, tmp_path):
-    old, new, _ = UNSUPPORTED["nested system"]
+    old, new, _ = UNSUPPORTED["signal dictionary"]
     path = _foreign(tmp_path, fmu_dir, ssd=FOREIGN_SSD.replace(old, new, 1))
     r = run_cli("run", str(path), "--out", str(tmp_path / "out"), "--no-plot")
     assert r.returncode == 2
     last = r.stderr.strip().splitlines()[-1]
-    assert last.startswith("error: ") and "unsupported SSP feature(s): nested system 'Inner'" in last
+    assert last.startswith("error: ") and "unsupported SSP feature(s): signal dictionaries" in last
     assert "Traceback" not in r.stderr
 
 
