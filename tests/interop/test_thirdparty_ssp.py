@@ -136,3 +136,73 @@ def test_parameter_mapping_resolved_then_refused_for_want_of_a_linux64_binary(th
     assert code == 2
     assert "component 'B': 0002_B.fmu has no co-simulation binary for this platform (linux64" in err, err
     assert "it has win64" in err
+
+
+def test_nested_systems_and_system_parameters_run_as_fmpy_computes_them(thirdparty, tmp_path, capsys):
+    """import_export_parameters1: the system co_sim holds a nested system foo (no component, one parameter
+    connector) and three OpenModelica blocks, and binds resources/import_export_parameters.ssv. Read from the
+    files by hand — the .ssv: k_cref = 30 (line 4), T_cref = 20 (line 7), Input_cref = −20 (line 10),
+    foo.F_cref = 40 (line 13), addP.k2 = −1 (line 16), addP.k1 = 10 (line 19), addI.k2 = 2 (line 22); the
+    SSD's connections (lines 109–112): T_cref → addI.k2, k_cref → addP.k1, Input_cref → addP.u1, addP.y →
+    Output_cref. A connection says what its end is, so addP.k1 = k_cref = 30 (not the direct 10), addI.k2 =
+    20, addP.u1 = −20; foo.F_cref reaches no component. addP is Modelica.Blocks.Math.Add, y = k1·u1 + k2·u2:
+    y = 30·(−20) + (−1)·0 = −600 (what OMSimulator's own test prints for the same model,
+    testsuite/simulation/import_export_parameters_inline.lua: "addP.y : -600.0", "addI.k2 : 20.0").
+    The reference run: fmpy.simulate_fmu of each FMU taken from the archive with those values."""
+    import fmpy
+
+    path = thirdparty / "ssp" / "import_export_parameters1.ssp"
+    code, out, err = _run(capsys, str(path), "--plan")
+    assert code == 0, err
+    assert "system connector co_sim.k_cref (parameter) = 30.0" in out and "reaches addP.k1" in out
+    assert "system connector co_sim.foo.F_cref (parameter) = 40.0" in out and "reaches no component" in out
+    assert (
+        "addP.k1 (parameter) = 30.0" in out and "replaces 10.0 (resources/import_export_parameters.ssv line 19" in out
+    )
+    code, _, err = _run(capsys, str(path), "--out", str(tmp_path / "out"))
+    assert code == 0, err
+    assert "using (stop − start)/500 = 0.008 s" in err  # the SSP names no step (only OMSimulator's annotation)
+    data = read_results(tmp_path / "out" / "results.csv")
+    assert data["time"][-1] == pytest.approx(4.0)
+    np.testing.assert_array_equal(data["addP.y"], -600.0)  # by hand
+    starts = {
+        "0001_addP.fmu": ("addP", {"k1": 30.0, "k2": -1.0, "u1": -20.0}),
+        "0003_addI.fmu": ("addI", {"k2": 20.0}),
+        "0002_P.fmu": ("P", {}),
+    }
+    with zipfile.ZipFile(path) as zf:
+        for member, (name, values) in starts.items():
+            fmu = tmp_path / member
+            fmu.write_bytes(zf.read(f"resources/{member}"))
+            ref = fmpy.simulate_fmu(
+                str(fmu), start_time=0.0, stop_time=4.0, step_size=0.008, output_interval=0.008, start_values=values
+            )
+            np.testing.assert_allclose(data[f"{name}.y"], ref["y"], rtol=1e-12, atol=0, err_msg=name)
+            np.testing.assert_allclose(data["time"], ref["time"], rtol=1e-12, atol=1e-15)
+
+
+def test_start_values_of_nested_systems_without_components(thirdparty, capsys):
+    """importStartValues holds the system root (connector C1) with the nested System1 (connectors C1, C2, C3)
+    and binds two .ssv files on root, but has no component. ``--plan`` lists what it resolves; by hand from
+    the archive: resources/Root.ssv line 4 sets C1 = −10.5 (root's own connector); resources/System1.ssv line
+    4 sets System1.C2 = 3.5 and line 7 System1.C1 = −13.5 (System1's connectors, named from root). System1.C3
+    is an output and nothing sets it. Without --plan there is nothing to simulate: exit 2, one message."""
+    import re
+
+    path = thirdparty / "ssp" / "importStartValues.ssp"
+    code, out, err = _run(capsys, str(path), "--plan")
+    assert code == 0, err
+    kinds = {name: kind for name, kind, _ in re.findall(r"system connector (\S+) \((\w+)\) = (\S+)", out)}
+    values = {name: float(v) for name, _, v in re.findall(r"system connector (\S+) \((\w+)\) = (\S+)", out)}
+    assert values == {"root.C1": -10.5, "root.System1.C2": 3.5, "root.System1.C1": -13.5}, out
+    assert kinds == {"root.C1": "input", "root.System1.C2": "parameter", "root.System1.C1": "input"}
+    sources = re.findall(r"from (\S+) line (\d+), bound on system '(\S+)' \(level (\d)\)", out)
+    assert sources == [
+        ("resources/Root.ssv", "4", "root", "0"),
+        ("resources/System1.ssv", "4", "root", "0"),
+        ("resources/System1.ssv", "7", "root", "0"),
+    ]
+    code, _, err = _run(capsys, str(path))
+    assert code == 2
+    assert "the SSP has no components (no FMU): there is nothing to simulate" in err
+    assert "Traceback" not in err
