@@ -114,7 +114,7 @@ class Plan:
 
 def with_article(word: str) -> str:
     """``word`` after "a" or "an" (for messages: "an output", "a parameter")."""
-    return ("an " if word[:1] in "aeiou" else "a ") + word
+    return ("an " if word[:1].lower() in "aeiou" else "a ") + word
 
 
 def _feeds_through(out: VariableInfo, input_name: str) -> bool:
@@ -254,8 +254,8 @@ def _check_mapping(scenario: Scenario, spec: ConnectionSpec, src: VariableInfo, 
     if src.type not in ("Boolean", "Integer") or (src.type == "Boolean") != booleans:
         table = "Boolean" if booleans else "integer"
         raise scenario.error(
-            f"a map of {table} values on a {src.fmi_type} connection ({spec.source}): a map takes Booleans to "
-            "Booleans or integers (Enumeration values) to integers",
+            f"a map of {table} values on {with_article(src.fmi_type)} connection ({spec.source}): a map takes "
+            "Booleans to Booleans or integers (Enumeration values) to integers",
             spec.line,
             key,
         )

@@ -21,14 +21,17 @@ experiment and ``StepSizeHint`` on a multi-rate component: libcosim reads both) 
 bare ``SystemStructure.ssd`` with its files beside it) into a :class:`~biouuv.scenario.Scenario` that the
 unchanged engine runs. The archive is untrusted input: it is extracted with
 :func:`biouuv.archive.safe_extract`, XML with a DTD or entities is refused, component sources and parameter
-files must stay inside the archive. Annotations of other types are ignored with a warning. Features biouuv
-cannot honour stop with a :class:`SspError` (exit 2) that names them: nested systems, signal dictionaries,
-system-level connectors used in connections, parameter mappings, non-FMU components, model-exchange-only
-components, connection transformations other than linear, linear transformations or connector units that
-ask for a conversion different from the one biouuv derives from the FMUs' own units.
+files must stay inside the archive. Annotations of other types are ignored with a warning. Nested systems
+are flattened (:mod:`.hierarchy`: instances ``system__component``, connections followed through system
+connectors, bindings on every level with the enclosing one winning); transformations on connections and in
+parameter mappings (linear, Boolean, integer, enumeration) are applied (:mod:`.transforms`). Features
+biouuv cannot honour stop with a :class:`SspError` (exit 2) that names them with the file and line: signal
+dictionaries, non-FMU components, model-exchange-only components, a component connector whose unit differs
+from its FMU variable's, connections that join two sources or feed one input twice.
 
 Modules: :mod:`.common` (namespaces, annotation types, :class:`SspError`, XML helpers), :mod:`.export`
-(writing a bound system), :mod:`.load` (reading one SSD part at a time).
+(writing a bound system), :mod:`.load` (reading one SSD part at a time), :mod:`.hierarchy` (nested systems
+flattened), :mod:`.transforms` (SSP transformations).
 """
 
 from __future__ import annotations

@@ -466,6 +466,13 @@ class _SspReader:
         self.edges = read_edges(tree, causality_of)
         for edge in self.edges:
             self._check_edge_types(edge)
+        fed = {e.target: e for e in self.edges}
+        for node, bound in self.bound.items():
+            if node[0] == "s" and node in fed:
+                self.say(
+                    f"{fed[node].at}: {tree.node_name(node)} is fed by {tree.node_name(fed[node].source)}: the value "
+                    f"{bound.value} bound to it ({bound.source}) is not used"
+                )
         for chain in chains(tree, self.edges):
             if chain[0].source[0] == "c":
                 self._component_connection(chain)

@@ -351,3 +351,60 @@ def test_wrong_connections_through_systems_named_with_file_and_line(thirdparty, 
     last = r.stderr.strip().splitlines()[-1]
     assert last.startswith(f"error: {ssp}!SystemStructure.ssd: line ") and message in last, r.stderr
     assert "Traceback" not in r.stderr
+
+
+@pytest.mark.thirdparty
+def test_value_table_in_a_scenario_runs_and_round_trips_through_ssp(thirdparty, tmp_path):
+    """A scenario's ``map`` on a connection: Feedthrough a passes 4 and true, the tables make b see −4 and
+    false (b passes them on). ``export-ssp`` writes the tables as SSP integer and Boolean mapping
+    transformations, and the exported archive runs to the same values."""
+    fmu = thirdparty / "reference-fmus-fmi2" / "Feedthrough.fmu"
+    scenario = tmp_path / "maps.yaml"
+    scenario.write_text(
+        f"""name: maps
+experiment: {{start: 0.0, stop: 1.0, step: 0.5}}
+components:
+  a: {{fmu: {fmu}, start: {{Int32_input: 4, Boolean_input: true}}}}
+  b: {{fmu: {fmu}}}
+connections:
+  - {{from: a.Int32_output, to: b.Int32_input, map: [[4, -4], [5, -5]]}}
+  - {{from: a.Boolean_output, to: b.Boolean_input, map: [[true, false]]}}
+record: [b.Int32_output, b.Boolean_output]
+"""
+    )
+    for source in (scenario, tmp_path / "maps.ssp"):
+        if source.suffix == ".ssp":
+            r = run_cli("export-ssp", str(scenario), "-o", str(source))
+            assert r.returncode == 0, r.stderr
+            with zipfile.ZipFile(source) as zf:
+                ssd = zf.read("SystemStructure.ssd").decode()
+            assert '<ssc:MapEntry source="4" target="-4"/>' in ssd and "IntegerMappingTransformation" in ssd
+            assert '<ssc:MapEntry source="true" target="false"/>' in ssd and "BooleanMappingTransformation" in ssd
+        out = tmp_path / f"out_{source.suffix[1:]}"
+        r = run_cli("run", str(source), "--out", str(out), "--no-plot", "--no-progress")
+        assert r.returncode == 0, r.stderr
+        data = read_results(out / "results.csv")
+        np.testing.assert_array_equal(data["b.Int32_output"], -4.0)
+        np.testing.assert_array_equal(data["b.Boolean_output"], 0.0)
+
+
+@pytest.mark.thirdparty
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ("[[1, true]]", "a map takes Booleans to Booleans or integers to integers, not a mix"),
+        ("[[1.5, 2]]", "a map is a list of [source value, target value] pairs of Booleans or of integers"),
+        ("[[1, 2], [1, 3]]", "a map lists a source value twice"),
+        ("[[true, false]]", "a map of Boolean values on an Integer connection (a.Int32_output)"),
+    ],
+)
+def test_wrong_value_tables_in_a_scenario_named_with_the_line(thirdparty, tmp_path, table, message):
+    fmu = thirdparty / "reference-fmus-fmi2" / "Feedthrough.fmu"
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(
+        f"name: bad\nexperiment: {{start: 0.0, stop: 1.0, step: 0.5}}\ncomponents:\n  a: {{fmu: {fmu}}}\n"
+        f"  b: {{fmu: {fmu}}}\nconnections:\n  - {{from: a.Int32_output, to: b.Int32_input, map: {table}}}\n"
+    )
+    r = run_cli("run", str(scenario), "--plan")
+    assert r.returncode == 2
+    assert f"error: {scenario}:7: connections[0]" in r.stderr and message in r.stderr, r.stderr
