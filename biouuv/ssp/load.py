@@ -22,6 +22,7 @@ import yaml
 from lxml import etree
 
 from biouuv.archive import ArchiveError, safe_extract
+from biouuv.cosim.graph import with_article
 from biouuv.scenario import COMPONENT_KEYS, Scenario, ScenarioError, load_scenario
 from biouuv.ssp.common import (
     BIOUUV_COMPONENT_TYPE,
@@ -399,6 +400,12 @@ class _SspReader:
             if connector.kind in ("output", "calculatedParameter"):
                 self.say(f"{at}: {tree.node_name(node)} is an {connector.kind} connector: value ignored")
                 continue
+            declared = fold_type(connector.type)
+            if declared and declared != kind and not (declared == "Real" and kind == "Integer"):
+                raise SspError(
+                    f"{at}: parameter '{pname}' is {with_article(kind)} value, but the connector "
+                    f"{tree.node_name(node)} (line {connector.line}) is declared {connector.type}"
+                )
             old = self.bound.get(node)
             if old is not None:
                 bound.overridden = [*old.overridden, f"{old.value} ({old.source})"]
@@ -478,6 +485,13 @@ class _SspReader:
                 self._component_connection(chain)
             else:
                 self._connector_value(chain)
+        reached = reaches(self.edges)
+        for node, bound in self.bound.items():
+            if node[0] == "s" and node not in fed and not reached.get(node):
+                self.say(
+                    f"{self.label}: line {tree.connectors[(node[1], node[2])].line}: {tree.node_name(node)} = "
+                    f"{bound.value} ({bound.source}) reaches no component: the value is not used"
+                )
 
     def _var(self, node: Node) -> Any:
         return self.descriptions[node[1]].variables[node[2]]

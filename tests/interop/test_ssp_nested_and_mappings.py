@@ -336,6 +336,13 @@ def test_wrong_mapping_transformations_named_with_file_and_line(thirdparty, tmp_
             (_connection("sub1", "out", "g4", "u"), _connection("g4", "y", "g1", "u")),
             "g1.u is fed twice",
         ),
+        (  # a Boolean value bound to a connector declared Real
+            (
+                '<ssv:Parameter name="u_top"><ssv:Real value="2.0"/>',
+                '<ssv:Parameter name="u_top"><ssv:Boolean value="true"/>',
+            ),
+            "parameter 'u_top' is a Boolean value, but the connector top.u_top (line 6) is declared Real",
+        ),
     ],
 )
 def test_wrong_connections_through_systems_named_with_file_and_line(thirdparty, tmp_path, change, message):
