@@ -84,7 +84,8 @@ def load_ssp(
         report.extend(lines)
     if not reader.components:
         raise NothingToSimulateError(
-            f"{reader.label}: the SSP has no components (no FMU): there is nothing to simulate; `biouuv run "
+            f"{reader.label}: line {reader.system.sourceline}: the system '{reader.system.get('name')}' and the "
+            "systems inside it hold no component (no FMU): there is nothing to simulate; `biouuv run "
             f"{path} --plan` lists the start values it resolves",
             lines,
         )

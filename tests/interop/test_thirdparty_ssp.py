@@ -186,7 +186,8 @@ def test_start_values_of_nested_systems_without_components(thirdparty, capsys):
     and binds two .ssv files on root, but has no component. ``--plan`` lists what it resolves; by hand from
     the archive: resources/Root.ssv line 4 sets C1 = −10.5 (root's own connector); resources/System1.ssv line
     4 sets System1.C2 = 3.5 and line 7 System1.C1 = −13.5 (System1's connectors, named from root). System1.C3
-    is an output and nothing sets it. Without --plan there is nothing to simulate: exit 2, one message."""
+    is an output and nothing sets it. Without --plan there is nothing to simulate: exit 2, one message naming
+    the root system (its start tag spans lines 10-11 of the SSD; libxml2 gives the line where it ends)."""
     import re
 
     path = thirdparty / "ssp" / "importStartValues.ssp"
@@ -204,5 +205,9 @@ def test_start_values_of_nested_systems_without_components(thirdparty, capsys):
     ]
     code, _, err = _run(capsys, str(path))
     assert code == 2
-    assert "the SSP has no components (no FMU): there is nothing to simulate" in err
+    assert (
+        "importStartValues.ssp!SystemStructure.ssd: line 11: the system 'root' and the systems inside it hold no "
+        in err
+    )
+    assert "component (no FMU): there is nothing to simulate" in err
     assert "Traceback" not in err
