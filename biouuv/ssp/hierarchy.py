@@ -18,11 +18,12 @@ SignalDictionaryReference and System). biouuv runs one flat system, so the tree 
 - **Chains.** Each sink is fed at most once. Following the feeds back from a component's variable through
   system connectors (any number of levels) ends at a component's output — a connection of the flat system,
   its transformations composed — or at a system connector that nothing feeds: its bound value (if any) is
-  the variable's start value or parameter value (:meth:`Tree.chains`).
+  the variable's start value or parameter value (:func:`chains`).
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -91,9 +92,6 @@ class Tree:
             return f"{node[1]}.{node[2]}"
         return f"{self.system_name(node[1])}.{node[2]}"
 
-    def level(self, path: tuple[str, ...]) -> int:
-        return len(path)
-
 
 def read_tree(root_system: etree._Element, label: str, check_component) -> Tree:
     """The system tree under ``root_system``; ``check_component(el)`` refuses what biouuv cannot run (it is
@@ -129,8 +127,6 @@ def read_tree(root_system: etree._Element, label: str, check_component) -> Tree:
 
 def _instance_name(tree: Tree, path: tuple[str, ...], ssp_name: str, taken: set[str], at: str) -> str:
     """An identifier for the component: its name at the root, ``system__…__name`` below (see the module)."""
-    import re
-
     wanted = SEPARATOR.join((*path, ssp_name))
     base = re.sub(r"[^A-Za-z0-9_]", "_", wanted) or "c"
     if base[0].isdigit():

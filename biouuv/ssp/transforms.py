@@ -130,6 +130,6 @@ def compose_tables(tables: list[tuple[tuple[Any, Any], ...]]) -> tuple[tuple[Any
         value = key
         for table in tables:
             value = dict(table).get(value, value)
-        if value != key or isinstance(value, bool) != isinstance(key, bool):
+        if value != key:
             result.append((key, value))
     return tuple(result)
