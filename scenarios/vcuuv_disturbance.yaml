@@ -69,8 +69,12 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [20.0, 35.0]
-    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+    mean_between: [27.2598, 27.31438]
+    description: >-
+      Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.001 relative. Measured
+      +3.3e-04: tracking error under the fin disturbance (max 6.6e-3 rad);
+      rms h_t and h_x at the trailing edge +2.2e-4 and +5.0e-5 of the reference's.
 plots:
   - title: Joint torques
     signals:

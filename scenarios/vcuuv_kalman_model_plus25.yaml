@@ -81,8 +81,12 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [20.0, 35.0]
-    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+    mean_between: [27.01422, 27.55996]
+    description: >-
+      Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.01 relative. Measured
+      -4.7e-03: tracking error of the +25 % model behind the filter (max 1.4e-3 rad);
+      rms h_t and h_x at the trailing edge -6.7e-3 and -2.6e-2 of the reference's.
 plots:
   - title: Caudal joint angle - true, measured (quantised, noisy), estimated
     signals: ['plant.q[4]', 'sensor.q[4]', 'kf.q[4]']

@@ -83,8 +83,12 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [20.0, 35.0]
-    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+    mean_between: [27.20523, 27.36895]
+    description: >-
+      Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.003 relative. Measured
+      -1.2e-03: tracking error with filtered noise and the disturbance (max 2.0e-3 rad);
+      rms h_t and h_x at the trailing edge -1.7e-3 and -7.1e-3 of the reference's.
   - name: load_estimate_caudal
     signal: kf.tau_dist[4]
     reference: dist.tau_ext[4]

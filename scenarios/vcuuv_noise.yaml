@@ -70,8 +70,12 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [20.0, 35.0]
-    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+    mean_between: [27.23251, 27.34166]
+    description: >-
+      Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.002 relative. Measured
+      +8.0e-04: tracking error from the sensor noise (max 5.1e-4 rad);
+      rms h_t and h_x at the trailing edge +5.3e-4 and +6.7e-4 of the reference's.
 plots:
   - title: Joint torques
     signals:

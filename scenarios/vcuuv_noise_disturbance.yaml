@@ -71,8 +71,12 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [20.0, 35.0]
-    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+    mean_between: [27.20523, 27.36895]
+    description: >-
+      Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.003 relative. Measured
+      +1.1e-03: tracking error from noise and disturbance (max 6.8e-3 rad);
+      rms h_t and h_x at the trailing edge +7.3e-4 and +6.9e-4 of the reference's.
 plots:
   - title: Joint torques
     signals:

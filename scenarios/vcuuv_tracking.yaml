@@ -67,8 +67,12 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [20.0, 35.0]
-    description: Lighthill mean thrust at 8 ft/s (REFERENCE A4 estimate about 27 N)
+    mean_between: [27.28436, 27.28982]
+    description: >-
+      Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0001 relative. Measured
+      +4.2e-05: the plant moves 2e-5 wider than the reference (max error 4e-6 rad);
+      rms h_t and h_x at the trailing edge +2.1e-5 and +1.8e-5 of the reference's.
 plots:
   - title: Joint torques
     signals:

@@ -228,6 +228,16 @@ class DiscreteLighthill:
         _, om, th = self.matrices(U)
         return -(np.asarray(qd, dtype=float) @ om.T + np.asarray(q, dtype=float) @ th.T)
 
+    def corner_loads(self, q: ArrayLike, U: float) -> FloatArray:
+        """The part of −Θ q [N m] that the concentrated corner forces carry: −U² C q, C_jk = J_j(X_k) m_a(X_k).
+
+        The force −U² m_a(X_k) q_k acts at joint k (the slope jumps by q_k there) and loads every joint upstream
+        of it through the arm J_j(X_k) = X_k − X_j. ``joint_loads(...) − corner_loads(...)`` is the discrete model
+        with the distributed strip forces alone (README "VCUUV tail": the corners' share of the torque ratio).
+        """
+        corner = self._arm_joint.T * self._ma_joint[None, :]  # C[j, k] = J_j(X_k) m_a(X_k)
+        return -(U * U) * (np.asarray(q, dtype=float) @ corner.T)
+
     def added_mass_loads(self, qdd: ArrayLike) -> FloatArray:
         """−Λ q̈ [N m]."""
         return -(np.asarray(qdd, dtype=float) @ self.Lambda)

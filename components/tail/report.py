@@ -82,6 +82,9 @@ def tail_report(
     cont = continuous_joint_loads(params, wave, t, U)
     qc, qdc, qddc = wave.chord_joint_angles(params, t)
     chord = -hydro.joint_loads(qc, qdc, qddc, U)
+    # the same with the concentrated corner forces −U² m_a(X_k) q_k at the joints removed (distributed force only)
+    no_corner = tau_hydro + hydro.corner_loads(q, U)
+    chord_no_corner = chord + hydro.corner_loads(qc, U)
 
     ev = passive_eigenvalues(params, U, hydro)
     unstable = sorted(float(e.real) for e in ev if e.real > 0.0)
@@ -138,6 +141,8 @@ def tail_report(
         "efficiency": means.efficiency,
         "continuous_hydro_amplitude_inlbf": to_inch_pound(_peak(cont)).tolist(),
         "discrete_over_continuous": (amp_h / _peak(cont)).tolist(),
+        "discrete_without_corners_over_continuous": (_peak(no_corner) / _peak(cont)).tolist(),
+        "chord_fit_without_corners_over_continuous": (_peak(chord_no_corner) / _peak(cont)).tolist(),
         "chord_fit_amplitude_deg": np.degrees(_peak(qc)).tolist(),
         "chord_fit_over_continuous": (_peak(chord) / _peak(cont)).tolist(),
         "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
@@ -195,6 +200,8 @@ def format_report(r: dict[str, Any]) -> str:
         _row("continuous model [in-lbf]", r["continuous_hydro_amplitude_inlbf"]),
         _row("discrete (ref. trajectory) / continuous", r["discrete_over_continuous"], "{:9.2f}"),
         _row("discrete (joints on the wave) / cont.", r["chord_fit_over_continuous"], "{:9.2f}"),
+        _row("  no corner forces (ref. trajectory)", r["discrete_without_corners_over_continuous"], "{:9.2f}"),
+        _row("  no corner forces (joints on the wave)", r["chord_fit_without_corners_over_continuous"], "{:9.2f}"),
         _row("  joints-on-wave amplitudes [deg]", r["chord_fit_amplitude_deg"], "{:9.2f}"),
         f"  documents: ~{e['discrete_over_continuous_documents']:g}; REFERENCE quick fit: "
         f"~{e['discrete_over_continuous_reference']:g}",

@@ -159,6 +159,25 @@ def test_joint_loads_equal_brute_force_strip_integral(state):
 
 
 @pytest.mark.parametrize("state", STATES)
+def test_corner_loads_are_the_concentrated_forces_at_the_joints(state):
+    """corner_loads = Σ_k (−U² m_a(X_k) q_k) J_j(X_k); without them the loads are the distributed strip force's."""
+    q, qd, qdd = state
+    arms = np.maximum(X[None, :] - X[:, None], 0.0)  # arms[j, k] = J_j(X_k)
+    assert np.allclose(HYDRO.corner_loads(q, U), arms @ kink_forces(q, U), rtol=1e-12, atol=0.0)
+    distributed = np.array(
+        [
+            sum(
+                quad(lambda x, i=i, j=j: strip_force(x, i, q, qd, qdd, U) * max(x - X[j], 0.0), ST[i], ST[i + 1])[0]
+                for i in range(4)
+            )
+            for j in range(4)
+        ]
+    )
+    got = HYDRO.joint_loads(q, qd, qdd, U) - HYDRO.corner_loads(q, U)
+    assert np.allclose(got, distributed, rtol=1e-6, atol=1e-6 * np.abs(distributed).max())
+
+
+@pytest.mark.parametrize("state", STATES)
 def test_link_forces_and_hull_loads_equal_brute_force(state):
     q, qd, qdd = state
     expected = brute_link_forces(q, qd, qdd, U)

@@ -40,6 +40,19 @@ def test_stability_ratio_and_comparison(report):
     assert report["unstable_eigenvalues"] == pytest.approx([3.6, 8.4, 12.6], abs=0.05)
     assert report["added_mass_ratio"] == pytest.approx(34.0, abs=0.5)
     assert all(1.6 < r < 1.85 for r in report["discrete_over_continuous"])
+
+
+def test_corner_forces_and_the_torque_ratio(report):
+    """Removing the concentrated corner forces (README "VCUUV tail") leaves joint 4 alone — no joint lies
+    downstream of it, so no corner has an arm about it — and does not bring the ratio near the documents' 1.3."""
+    with_corners, without = (
+        np.array(report["discrete_over_continuous"]),
+        np.array(report["discrete_without_corners_over_continuous"]),
+    )
+    assert without[3] == pytest.approx(with_corners[3], rel=1e-12)
+    assert np.all(without > 1.6)
+    # regression guard (our own output, tools/tail_report.py): 1.83, 1.81, 1.74, 1.76
+    assert without == pytest.approx([1.83, 1.81, 1.74, 1.76], abs=0.006)
     assert report["gains_design_spec"] == pytest.approx([3333.33, 532.61], abs=0.01)
 
 
