@@ -48,10 +48,18 @@ checks:
      description: "python-control: 17.38 %"}
   - {name: paper_loop_settling, signal: paper.depth, reference: 1.0, tolerance: 0.05, settling_time: 22.0,
      description: "python-control: the last sample outside 5 cm at 20 s; through the FMUs one sample later (the first sample is at 1 s) and held for it: 21.95 s"}
-  # the project's spec for the 1 m step (within 5 cm by 60 s, overshoot at most 30 %), on the identified vehicle
+  # the project's spec for the 1 m step (within 5 cm by 60 s, overshoot at most 30 %), on the identified vehicle: a
+  # requirement, not a measurement (measured 10.46 %, 30.35 s); the checks beside it compare with other routes
   - {name: final_depth, signal: nl.depth, after: 60.0, reference: 1.0, max_abs_error: 0.05}
   - {name: overshoot, signal: nl.depth, reference: 1.0, initial: 0.0, overshoot: 0.30}
   - {name: settling, signal: nl.depth, reference: 1.0, tolerance: 0.05, settling_time: 60.0}
+  # the same vehicle in one monolithic run (reference.depth_step: solve_ivp stroke by stroke at rtol 1e-6, fins
+  # mean + sinusoid; an independent integration, tests/nrl/test_nrl_master_runs.py compares the samples):
+  # overshoot 10.44 %, the last sample outside 5 cm at 30.35 s. Through the FMUs: 10.46 %, 30.35 s
+  - {name: overshoot_as_monolithic, signal: nl.depth, reference: 1.0, initial: 0.0, overshoot: 0.106,
+     description: "reference.depth_step: 10.44 %"}
+  - {name: settling_as_monolithic, signal: nl.depth, reference: 1.0, tolerance: 0.05, settling_time: 30.5,
+     description: "reference.depth_step: 30.35 s"}
   - {name: linear_final_depth, signal: lin.depth, after: 60.0, reference: 1.0, max_abs_error: 0.05}
   - {name: linear_overshoot, signal: lin.depth, reference: 1.0, initial: 0.0, overshoot: 0.30}
   - {name: linear_settling, signal: lin.depth, reference: 1.0, tolerance: 0.05, settling_time: 60.0}

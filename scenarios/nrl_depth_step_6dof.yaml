@@ -29,8 +29,16 @@ events:
 checks:
   - {name: final_depth, signal: body.depth, after: 60.0, reference: 1.0, max_abs_error: 0.05,
      description: "within 5 cm of the target from t = 60 s on"}
+  # the project's spec (a requirement, not a measurement: measured 10.27 %, 30.2 s) ...
   - {name: overshoot, signal: body.depth, reference: 1.0, initial: 0.0, overshoot: 0.30}
   - {name: settling, signal: body.depth, reference: 1.0, tolerance: 0.05, settling_time: 60.0}
+  # ... and the same 6-DOF vehicle in one monolithic run (reference.depth_step, plant 6dof, fins time_history,
+  # solve_ivp at rtol 1e-6): 10.25 %, the last sample outside 5 cm at 30.2 s
+  - {name: overshoot_as_monolithic, signal: body.depth, reference: 1.0, initial: 0.0, overshoot: 0.104,
+     description: "reference.depth_step: 10.25 %"}
+  - {name: settling_as_monolithic, signal: body.depth, reference: 1.0, tolerance: 0.05, settling_time: 30.5,
+     description: "reference.depth_step: 30.2 s"}
+  # symmetric flapping: the lateral states stay at zero (a real symmetry check, it catches a misprinted N_HS)
   - {name: sway_quiet, signal: body.v, max_abs: 1.0e-9}
   - {name: lateral_position_quiet, signal: body.y, max_abs: 1.0e-9}
   - {name: roll_quiet, signal: body.phi, max_abs: 1.0e-9}

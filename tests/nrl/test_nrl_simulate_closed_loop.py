@@ -58,8 +58,14 @@ def test_linearisation_error_grows_with_the_step():
 
 
 def test_closed_loop_step_with_fin_ripple_and_in_6dof():
+    """Both fins commanded alike: the 6-DOF vehicle dives exactly as the dive-plane model (the x-z symmetric hull
+    couples nothing into the lateral plane; measured |Δz| ≤ 8.5e-6 m at rtol 1e-5, the integration tolerance)."""
     r = depth_step(P, plant="6dof", fin_mode="mean_sinusoid", t_final=70, rtol=1e-5)
-    assert r["overshoot_pct"] <= 30 and r["settling_s"] <= 60  # the project's spec for the 1 m step
+    dive = depth_step(P, plant="dive", fin_mode="mean_sinusoid", t_final=70, rtol=1e-5)
+    assert np.max(np.abs(r["z"] - dive["z"])) < 3e-5
+    assert r["overshoot_pct"] == pytest.approx(dive["overshoot_pct"], abs=0.01)
+    # the project's spec for the 1 m step (a requirement, not a measurement: 10.4 %, 30.35 s)
+    assert r["overshoot_pct"] <= 30 and r["settling_s"] <= 60
     # δ changes only at sample instants (two strokes), and is held over each stroke
     d = r["stroke_delta"]
     assert np.array_equal(d[0::2], d[1::2])
