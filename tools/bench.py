@@ -207,7 +207,8 @@ def bench_scenarios(repeat: int) -> list[dict]:
         stop = load_scenario(nrl).stop
 
         def nrl_mono() -> float:
-            """The scenario's two vehicles (nonlinear dive plane and linearised) as monolithic runs."""
+            """The scenario's two vehicles (nonlinear dive plane and linearised) as monolithic runs (its third loop,
+            the paper's discrete eq. 6.3 under its controller, is not included: a 1 s difference equation)."""
             from biouuv.components.nrl.linearise import linearise_dive_plane
             from biouuv.components.nrl.parameters import parameter_set
             from biouuv.components.nrl.reference import depth_step
@@ -221,7 +222,7 @@ def bench_scenarios(repeat: int) -> list[dict]:
         ours, mono = median_pair(repeat, lambda: run_master(nrl)[0], nrl_mono)
         rows.append(
             {
-                "scenario": f"nrl_depth_step (2 vehicles, fins, controllers; {stop:g} s)",
+                "scenario": f"nrl_depth_step (2 vehicles, fins, controllers, + eq. 6.3; {stop:g} s)",
                 "stepping_s": ours,
                 "real_time_factor": stop / ours,
                 "monolithic_s": mono,
