@@ -45,7 +45,8 @@ record:
   - plant.q[*]
   - traj.q[*]
 checks:
-  - {name: tracks, signal: "plant.q[*]", reference: "traj.q[*]", after: 2.0, max_abs_error: 0.01}
+  - {name: tracks, signal: "plant.q[*]", reference: "traj.q[*]", after: 2.0, max_abs_error: 0.01,
+     description: "the documents' 0.01 rad spec, a requirement (measured 4.1e-6 rad; the thrust bands below bound the stroke's amplitude to about 5e-5)"}
   - name: thrust_at_0.5
     signal: hydro.mean_thrust
     after: 2.0

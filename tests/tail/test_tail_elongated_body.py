@@ -54,6 +54,18 @@ def test_the_strip_model_on_the_reference_kinematics_gives_the_closed_form(U):
     assert model.efficiency == pytest.approx(m.efficiency, rel=1e-10)
 
 
+def test_without_the_corner_forces_the_body_integral_misses_the_closed_form_power():
+    """The corner forces are what makes the body integral's power Lighthill's: without them the strip model on the
+    reference kinematics reports 108.33 W at 8 ft/s against 97.71 W (+10.9 %, measured); the thrust, taken at the
+    trailing edge, does not depend on them."""
+    _t, q, qd, _ = DEFAULT_TRAJECTORY.steady_period(720)
+    hydro = DiscreteLighthill(P)
+    corner_power = float(np.mean(-np.sum(qd * hydro.corner_loads(q, DEFAULT_SPEED), axis=1)))
+    closed = eb.closed_form_means(DEFAULT_SPEED).power
+    assert float(np.mean(hydro.power(q, qd, DEFAULT_SPEED))) == pytest.approx(closed, rel=1e-10)
+    assert (float(np.mean(hydro.power(q, qd, DEFAULT_SPEED))) - corner_power) / closed - 1.0 > 0.05
+
+
 def test_thrust_is_a_quadratic_in_speed_and_the_wake_takes_the_rest():
     means = [eb.closed_form_means(U) for U in SPEEDS]
     a, b = means[0].static_thrust, means[0].slope_coefficient
