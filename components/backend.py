@@ -335,5 +335,5 @@ def _cholesky_solver(n: int) -> Callable[..., list[Any] | None]:
         lines.append(f"    x{i} = (y{i} - {chain([f'l{k}_{i} * x{k}' for k in range(i + 1, n)])}) / l{i}_{i}")
     lines.append(f"    return [{', '.join(f'x{i}' for i in range(n))}]")
     namespace: dict[str, Any] = {}
-    exec("\n".join(lines), namespace)  # noqa: S102 - our own text, built above
+    exec("\n".join(lines), namespace)  # our own text, built above
     return namespace["solve"]

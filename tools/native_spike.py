@@ -21,9 +21,9 @@ other half of a co-simulation step (``biouuv run`` summary.json timing).
 from __future__ import annotations
 
 import argparse
+import copy
 import ctypes
 import importlib
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -43,7 +43,11 @@ BENCH_C = r"""#define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <time.h>
 #include "{name}_model.h"
-static double now(void) {{ struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }}
+static double now(void) {{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}}
 /* one call of each function on the given arguments (for the agreement), and the mean time per call [s] */
 int bench(const double *t, const double *h, const double *x, const double *v, const double *d, const double *wm,
           const double *wa, double *x1, double *sample, double *y, long calls, double *t_step, double *t_out) {{
@@ -109,7 +113,7 @@ def _rel(a: np.ndarray, b: np.ndarray) -> float:
 
 def measure(name: str, calls: int, work: Path) -> dict:
     from biouuv.build import discover_components
-    from biouuv.native.build import compile_sources, generate, native_hash
+    from biouuv.native.build import generate, native_hash
     from biouuv.native.trace import trace_component
 
     component = discover_components()[name]
@@ -121,7 +125,9 @@ def measure(name: str, calls: int, work: Path) -> dict:
     for file_name, text in generated.sources.items():
         (folder / file_name).write_text(text)
     tables = generated.sources["model_tables.h"]
-    sizes = {key: int(tables.split(f"#define {key} ")[1].split()[0]) for key in ("SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W", "N_D")}
+    sizes = {
+        key: int(tables.split(f"#define {key} ")[1].split()[0]) for key in ("SZ_ARG", "SZ_RES", "SZ_IW", "SZ_W", "N_D")
+    }
     (folder / "bench.c").write_text(
         BENCH_C.format(
             name=name,
@@ -133,11 +139,21 @@ def measure(name: str, calls: int, work: Path) -> dict:
     )
     lib = folder / "bench.so"
     subprocess.run(
-        ["gcc", "-std=c11", "-O2", "-shared", "-fPIC", "-w", str(folder / "bench.c"), str(folder / f"{name}_model.c"),
-         "-o", str(lib), "-lm"],
+        [
+            "gcc",
+            "-std=c11",
+            "-O2",
+            "-shared",
+            "-fPIC",
+            "-w",
+            str(folder / "bench.c"),
+            str(folder / f"{name}_model.c"),
+            "-o",
+            str(lib),
+            "-lm",
+        ],
         check=True,
     )
-    del compile_sources  # the FMU build's own compile is the same command with the FMI wrapper added
     dll = ctypes.CDLL(str(lib))
 
     def arr(values, n=None) -> ctypes.Array:
@@ -165,20 +181,27 @@ def measure(name: str, calls: int, work: Path) -> dict:
     t_step, t_out = ctypes.c_double(), ctypes.c_double()
     best_step, best_out = [], []
     for _ in range(5):
-        if dll.bench(ctypes.byref(t), ctypes.byref(h), x, v, d, zeros, zeros, x1, sample, y, ctypes.c_long(calls * 20),
-                     ctypes.byref(t_step), ctypes.byref(t_out)):
+        if dll.bench(
+            ctypes.byref(t),
+            ctypes.byref(h),
+            x,
+            v,
+            d,
+            zeros,
+            zeros,
+            x1,
+            sample,
+            y,
+            ctypes.c_long(calls * 20),
+            ctypes.byref(t_step),
+            ctypes.byref(t_out),
+        ):
             raise RuntimeError(f"{name}: generated function failed")
         best_step.append(t_step.value)
         best_out.append(t_out.value)
-    # numpy: the wrapper's own step and outputs (the window starts empty, as the C call's zeros)
-    import copy
-
-    def py_step() -> None:
-        clone.step(0.5, 1e-3)
-
-    clone = copy.deepcopy(slave)
-    numpy_step = _best(lambda: copy.deepcopy(slave).step(0.5, 1e-3), max(1, calls // 10)) if nx or width else 0.0
-    del py_step
+    # numpy: the wrapper's own step (on a copy, stepping on from its own state: the cost does not depend on it)
+    runner = copy.deepcopy(slave)
+    numpy_step = _best(lambda: runner.step(0.5, 1e-3), max(1, calls // 10))
     numpy_out = _best(lambda: slave.compute_outputs(0.5), calls // 10 or 1)
     # agreement of one call each
     one = copy.deepcopy(slave)
@@ -197,7 +220,6 @@ def measure(name: str, calls: int, work: Path) -> dict:
         "step_rel": _rel(x_py, np.array(list(x1)[:nx])),
         "out_rel": _rel(y_py, np.array(list(y)[:n_out])),
         "hoisted": sizes["N_D"],
-        "copy_us": 1e6 * _best(lambda: copy.deepcopy(slave), max(1, calls // 10)) if nx or width else 0.0,
     }
 
 
@@ -209,17 +231,18 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="biouuv_spike_") as tmp:
         for name in MODULES:
             rows.append(measure(name, args.calls, Path(tmp)))
-    print(f"{'component':18s} {'step numpy':>11s} {'step C':>9s} {'out numpy':>10s} {'out C':>8s}  "
-          f"{'SX instr init/step/out':>24s} {'C bytes':>8s} {'hoisted':>7s} {'rel diff step/out':>18s}")
+    print(
+        f"{'component':18s} {'step numpy':>11s} {'step C':>9s} {'out numpy':>10s} {'out C':>8s}  "
+        f"{'SX instr init/step/out':>24s} {'C bytes':>8s} {'hoisted':>7s} {'rel diff step/out':>18s}"
+    )
     for r in rows:
         ins = r["instructions"]
-        step_numpy = r["numpy_step_us"] - r["copy_us"]  # the deepcopy that gives every step the same start
+        step_numpy = r["numpy_step_us"]
         print(
             f"{r['name']:18s} {step_numpy:9.1f}µs {r['c_step_us']:7.2f}µs {r['numpy_out_us']:8.1f}µs "
             f"{r['c_out_us']:6.2f}µs  {ins['init']:>7d}/{ins['step']:>6d}/{ins['outputs']:>6d}  {r['c_bytes']:8d} "
             f"{r['hoisted']:7d} {r['step_rel']:8.1e}/{r['out_rel']:8.1e}"
         )
-    _ = statistics  # (kept for a median variant)
     return 0
 
 

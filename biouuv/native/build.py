@@ -19,14 +19,24 @@ The physics is written once, in Python (``components/``). For each component wit
    (:func:`biouuv.build.complete_model_description`, so the two flavours cannot drift), with the C files in
    ``sources/`` listed in ``<SourceFiles>`` (FMI 2) and ``sources/buildDescription.xml`` (FMI 3 / 2.0.4 form).
 
-Spike (2026-12-23, this machine, 2 shared cores; ``python tools/native_spike.py``), TailPlant, one communication
-step (RK4, four right-hand sides with the 4×4 Cholesky solve), and the whole outputs function:
+Spike (2026-12-23, the shared 2-core machine under load 4-5; ``python tools/native_spike.py --calls 1000``), per
+call, the wrapper's numpy code (pythonfmu path, in-process, no FMI) vs the generated C (gcc -O2, a C timing loop):
 
-- numpy (the pythonfmu code path, ``TailPlant.step``): see the figures in the report of issue 18 and
-  ``tools/native_spike.py`` — about 160 µs per step;
-- generated C (``TailPlant_step``, ctypes-free timing loop in C): about 1 µs per step;
-- code: TailPlant_step ≈ 2.3k SX instructions after hoisting (3.6k before), 350 kB of C for the four FMUs;
-- agreement of one step: bitwise for the state (0 relative difference), ≤ 3e-16 for the outputs.
+    component          step numpy  step C   outputs numpy  outputs C   SX instructions init/step/outputs  C bytes
+    TailTrajectory          -        -         11.6 µs      0.08 µs          32 /    0 /  180           13.8 k
+    TailPlant           199.7 µs   1.09 µs     99.1 µs      0.36 µs        2793 / 2715 / 1217          149.6 k
+    TailHydrodynamics     7.8 µs   0.03 µs     35.1 µs      0.07 µs        9253 /  291 /  647          228.0 k
+    TailController          -        -         82.9 µs      0.40 µs        4803 /    4 /  967          135.4 k
+
+(~100-500× per call; before hoisting the step/outputs functions had 3559/1780, 4420/5391 and 4/5373 instructions
+for the plant, hydrodynamics and controller.) Agreement of one step and one outputs call: 0 — the same bits —
+once the numeric path sums in a fixed order (components/backend.py); before that (numpy's BLAS ``@``, LAPACK
+``dposv``, ``pow``) one step agreed to ~3e-14 and ``vcuuv_tracking`` to 7.5e-9 on the tracking errors ``e``, ``ed``,
+which a single ulp of q̇ already puts above 1e-10 of their range. The fixed order costs the pythonfmu flavour:
+the four components' step + outputs in-process 830-1000 µs vs 370-480 µs on main (same load), the 3 s
+``vcuuv_tracking`` run 3.6-4.0 s vs 2.9-3.4 s stepping. Not measured: sympy codegen and a hand-written C core
+(both would need a second expression of the physics, or Python bindings to C that the pythonfmu FMUs cannot
+carry; tracing the existing wrappers changed ~250 lines of components/, none of the models' equations).
 """
 
 from __future__ import annotations
