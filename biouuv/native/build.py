@@ -255,8 +255,8 @@ def _model_description(cls: type[BiouuvSlave], guid: str, c_files: list[str]) ->
             "canInterpolateInputs": "false",
             "canBeInstantiatedOnlyOncePerProcess": "false",
             "canNotUseMemoryManagementFunctions": "false",
-            "canGetAndSetFMUstate": "false",
-            "canSerializeFMUstate": "false",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
             "providesDirectionalDerivative": "false",
         }
     )

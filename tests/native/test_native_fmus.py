@@ -265,3 +265,36 @@ def test_run_native_names_component_without_twin(fmu_dir: Path, native_fmus: dic
     result = run_cli("run", "--native", "--no-plot", "--stop-time", "0.01", str(SCENARIOS / "vcuuv_noise.yaml"))
     assert result.returncode == 2, result.stderr
     assert "JointSensor" in result.stderr and "no native twin" in result.stderr
+
+
+def test_fmu_state_round_trip(native_fmus: dict[str, Path], tmp_path: Path) -> None:
+    """Get/set and serialise/deserialise the FMU state (values, state, derived quantities, the running window):
+    stepping on from a restored state repeats the same outputs, to the bit."""
+    hydro = Slave(native_fmus["TailHydrodynamics"], tmp_path, {"averaging_time": 0.01})
+
+    def run(steps: int, t0: float) -> np.ndarray:
+        out, t = [], t0
+        for _ in range(steps):
+            for i in range(4):
+                hydro.set(f"q[{i + 1}]", 0.2 * math.sin(6 * t + i))
+                hydro.set(f"qd[{i + 1}]", 1.2 * math.cos(6 * t + i))
+            hydro.fmu.doStep(t, 1e-3)
+            t += 1e-3
+            out.append(hydro.read())
+        return np.array(out)
+
+    run(25, 0.0)  # the window (10 samples) is full and has turned over
+    state = hydro.fmu.getFMUstate()
+    first = run(20, 0.025)
+    hydro.fmu.setFMUstate(state)
+    again = run(20, 0.025)
+    serialised = hydro.fmu.serializeFMUstate(state)
+    hydro.fmu.freeFMUstate(state)
+    run(7, 0.045)
+    restored = hydro.fmu.deSerializeFMUstate(serialised)
+    hydro.fmu.setFMUstate(restored)
+    third = run(20, 0.025)
+    hydro.fmu.freeFMUstate(restored)
+    hydro.close()
+    assert np.array_equal(first, again) and np.array_equal(first, third)
+    assert not np.array_equal(first[0], first[-1])  # the outputs do move over the 20 steps

@@ -333,21 +333,176 @@ static fmi2Status unsupported(fmi2Component c, const char *what) {
     return error_((Instance *)c, "%s: not supported by this native FMU", what);
 }
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2GetFMUstate"); }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { (void)s; return unsupported(c, "fmi2SetFMUstate"); }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2FreeFMUstate"); }
+/* ---- FMU state: the values, the state, the derived quantities, the windows and the flags ------------------- */
+static int window_copy(BiouuvWindow *dst, const BiouuvWindow *src) {
+    size_t width = (size_t)(src->width > 0 ? src->width : 1), size = (size_t)src->size;
+    *dst = *src;
+    dst->samples = NULL; dst->q_index = NULL; dst->q_value = NULL;
+    dst->total = (double *)malloc(width * sizeof(double));
+    dst->q_head = (long *)malloc(width * sizeof(long));
+    dst->q_len = (long *)malloc(width * sizeof(long));
+    if (!dst->total || !dst->q_head || !dst->q_len) return -1;
+    memcpy(dst->total, src->total, width * sizeof(double));
+    memcpy(dst->q_head, src->q_head, width * sizeof(long));
+    memcpy(dst->q_len, src->q_len, width * sizeof(long));
+    if (size > 0) {
+        dst->samples = (double *)malloc(size * width * sizeof(double));
+        dst->q_index = (long *)malloc((size + 1) * width * sizeof(long));
+        dst->q_value = (double *)malloc((size + 1) * width * sizeof(double));
+        if (!dst->samples || !dst->q_index || !dst->q_value) return -1;
+        memcpy(dst->samples, src->samples, size * width * sizeof(double));
+        memcpy(dst->q_index, src->q_index, (size + 1) * width * sizeof(long));
+        memcpy(dst->q_value, src->q_value, (size + 1) * width * sizeof(double));
+    }
+    return 0;
+}
+
+/* copy what an FMU state holds from src to dst (dst's windows are replaced) */
+static int state_copy(Instance *dst, const Instance *src) {
+    int k;
+    memcpy(dst->v, src->v, sizeof dst->v);
+    memcpy(dst->x, src->x, sizeof dst->x);
+    memcpy(dst->d, src->d, sizeof dst->d);
+    memcpy(dst->duration, src->duration, sizeof dst->duration);
+    memcpy(dst->y, src->y, sizeof dst->y);
+    dst->time = src->time;
+    dst->needs_setup = src->needs_setup;
+    dst->outputs_stale = src->outputs_stale;
+    dst->initialised = src->initialised;
+    for (k = 0; k < N_WIN; k++) {
+        biouuv_window_free(&dst->win[k]);
+        if (window_copy(&dst->win[k], &src->win[k])) return -1;
+    }
+    return 0;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    Instance *inst = (Instance *)c;
+    Instance *state = *s ? (Instance *)*s : (Instance *)calloc(1, sizeof(Instance));
+    if (!state || state_copy(state, inst)) return error_(inst, "%s: out of memory", MODEL_NAME);
+    *s = state;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
+    Instance *inst = (Instance *)c;
+    if (!s) return error_(inst, "%s: fmi2SetFMUstate without a state", MODEL_NAME);
+    if (state_copy(inst, (const Instance *)s)) return error_(inst, "%s: out of memory", MODEL_NAME);
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    int k;
+    (void)c;
+    if (s && *s) {
+        Instance *state = (Instance *)*s;
+        for (k = 0; k < N_WIN; k++) biouuv_window_free(&state->win[k]);
+        free(state);
+        *s = NULL;
+    }
+    return fmi2OK;
+}
+
+/* serialised form: a header of sizes, then the fields of state_copy and each window's scalars and arrays */
+typedef struct { fmi2Byte *out; const fmi2Byte *in; size_t pos, size; int failed; } Cursor;
+
+static void put(Cursor *cur, const void *data, size_t n) {
+    if (cur->out && cur->pos + n <= cur->size) memcpy(cur->out + cur->pos, data, n);
+    else if (cur->out) cur->failed = 1;
+    cur->pos += n;
+}
+
+static void take(Cursor *cur, void *data, size_t n) {
+    if (cur->pos + n > cur->size) { cur->failed = 1; return; }
+    memcpy(data, cur->in + cur->pos, n);
+    cur->pos += n;
+}
+
+static const long STATE_HEADER[5] = {0x42494f55L, N_VARS, N_X, N_D, N_WIN};
+
+static void serialise(Cursor *cur, const Instance *st) {
+    int k;
+    put(cur, STATE_HEADER, sizeof STATE_HEADER);
+    put(cur, st->v, sizeof st->v); put(cur, st->x, sizeof st->x); put(cur, st->d, sizeof st->d);
+    put(cur, st->duration, sizeof st->duration); put(cur, st->y, sizeof st->y); put(cur, &st->time, sizeof st->time);
+    put(cur, &st->needs_setup, sizeof(int)); put(cur, &st->outputs_stale, sizeof(int));
+    put(cur, &st->initialised, sizeof(int));
+    for (k = 0; k < N_WIN; k++) {
+        const BiouuvWindow *w = &st->win[k];
+        size_t width = (size_t)(w->width > 0 ? w->width : 1), size = (size_t)w->size;
+        put(cur, w, sizeof *w); /* the scalars (its pointers are rewritten on reading) */
+        put(cur, w->total, width * sizeof(double)); put(cur, w->q_head, width * sizeof(long));
+        put(cur, w->q_len, width * sizeof(long));
+        if (size > 0) {
+            put(cur, w->samples, size * width * sizeof(double));
+            put(cur, w->q_index, (size + 1) * width * sizeof(long));
+            put(cur, w->q_value, (size + 1) * width * sizeof(double));
+        }
+    }
+}
+
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
-    (void)s; (void)n;
-    return unsupported(c, "fmi2SerializedFMUstateSize");
+    Cursor cur = {NULL, NULL, 0, 0, 0};
+    if (!s) return error_((Instance *)c, "%s: no state to measure", MODEL_NAME);
+    serialise(&cur, (const Instance *)s);
+    *n = cur.pos;
+    return fmi2OK;
 }
+
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
-    (void)s; (void)b; (void)n;
-    return unsupported(c, "fmi2SerializeFMUstate");
+    Cursor cur = {b, NULL, 0, n, 0};
+    if (!s) return error_((Instance *)c, "%s: no state to serialise", MODEL_NAME);
+    serialise(&cur, (const Instance *)s);
+    if (cur.failed) return error_((Instance *)c, "%s: the buffer is too small for the state", MODEL_NAME);
+    return fmi2OK;
 }
+
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
-    (void)s; (void)b; (void)n;
-    return unsupported(c, "fmi2DeSerializeFMUstate");
+    Instance *inst = (Instance *)c;
+    Cursor cur = {NULL, b, 0, n, 0};
+    long header[5];
+    int k;
+    take(&cur, header, sizeof header);
+    if (cur.failed || memcmp(header, STATE_HEADER, sizeof header) != 0)
+        return error_(inst, "%s: the serialised state is not one of this FMU", MODEL_NAME);
+    Instance *st = (Instance *)calloc(1, sizeof(Instance));
+    if (!st) return error_(inst, "%s: out of memory", MODEL_NAME);
+    take(&cur, st->v, sizeof st->v); take(&cur, st->x, sizeof st->x); take(&cur, st->d, sizeof st->d);
+    take(&cur, st->duration, sizeof st->duration); take(&cur, st->y, sizeof st->y);
+    take(&cur, &st->time, sizeof st->time);
+    take(&cur, &st->needs_setup, sizeof(int)); take(&cur, &st->outputs_stale, sizeof(int));
+    take(&cur, &st->initialised, sizeof(int));
+    for (k = 0; k < N_WIN && !cur.failed; k++) {
+        BiouuvWindow *w = &st->win[k];
+        take(&cur, w, sizeof *w);
+        size_t width = (size_t)(w->width > 0 ? w->width : 1), size = (size_t)w->size;
+        w->total = (double *)malloc(width * sizeof(double));
+        w->q_head = (long *)malloc(width * sizeof(long));
+        w->q_len = (long *)malloc(width * sizeof(long));
+        w->samples = NULL; w->q_index = NULL; w->q_value = NULL;
+        if (!w->total || !w->q_head || !w->q_len) { cur.failed = 1; break; }
+        take(&cur, w->total, width * sizeof(double)); take(&cur, w->q_head, width * sizeof(long));
+        take(&cur, w->q_len, width * sizeof(long));
+        if (size > 0) {
+            w->samples = (double *)malloc(size * width * sizeof(double));
+            w->q_index = (long *)malloc((size + 1) * width * sizeof(long));
+            w->q_value = (double *)malloc((size + 1) * width * sizeof(double));
+            if (!w->samples || !w->q_index || !w->q_value) { cur.failed = 1; break; }
+            take(&cur, w->samples, size * width * sizeof(double));
+            take(&cur, w->q_index, (size + 1) * width * sizeof(long));
+            take(&cur, w->q_value, (size + 1) * width * sizeof(double));
+        }
+    }
+    if (cur.failed) {
+        fmi2FMUstate tmp = st;
+        fmi2FreeFMUstate(c, &tmp);
+        return error_(inst, "%s: the serialised state is truncated or corrupt", MODEL_NAME);
+    }
+    if (*s) fmi2FreeFMUstate(c, s);
+    *s = st;
+    return fmi2OK;
 }
+
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                         const fmi2ValueReference z[], size_t nz, const fmi2Real du[], fmi2Real dz[]) {
     (void)u; (void)nu; (void)z; (void)nz; (void)du; (void)dz;
