@@ -252,30 +252,36 @@ def dot(a: Any, b: Any) -> Any:
     generated C (which evaluates the traced expressions in that order) gives the same bits as numpy (whose
     ``@`` calls BLAS, free to reorder and to fuse multiply-adds).
     """
-    a = _as_array(a)
-    b = _as_array(b)
+    if type(a) is not np.ndarray:
+        a = _as_array(a)
+    if type(b) is not np.ndarray:
+        b = _as_array(b)
     k = a.shape[-1]
     if b.shape[0] != k:
         raise ValueError(f"dot: shapes {a.shape} and {b.shape} do not align")
-    if a.ndim == 1:
-        if b.ndim == 1:  # a scalar: ((a₀b₀ + a₁b₁) + a₂b₂) + …
-            if a.dtype != object and b.dtype != object:
-                terms = (a * b).tolist()
-                acc = terms[0]
-                for term in terms[1:]:
-                    acc = acc + term
-                return acc
-            return _ordered_sum(a * b, ())
+    an, bn = a.ndim, b.ndim
+    if an == 1 and bn == 2:  # the common cases first, summed directly (numpy's 2-D axis-0 sum runs in order)
+        if b.shape[1] > 1:
+            return np.multiply(a[:, None], b, order="C").sum(axis=0)
         return _ordered_sum(np.multiply(a[:, None], b, order="C"), b.shape[1:])
-    if a.ndim == 2:
-        if b.ndim == 1:
-            return _ordered_sum(np.multiply(a.T, b[:, None], order="C"), a.shape[:1])
-        if b.ndim == 2:
-            return _ordered_sum(np.multiply(a.T[:, :, None], b[:, None, :], order="C"), (a.shape[0], b.shape[1]))
-    if b.ndim == 1:
-        products = np.multiply(np.moveaxis(a, -1, 0), b.reshape((k,) + (1,) * (a.ndim - 1)), order="C")
+    if an == 2 and bn == 1:
+        if a.shape[0] > 1:
+            return np.multiply(a.T, b[:, None], order="C").sum(axis=0)
+        return _ordered_sum(np.multiply(a.T, b[:, None], order="C"), a.shape[:1])
+    if an == 1:  # both vectors, a scalar: ((a₀b₀ + a₁b₁) + a₂b₂) + …
+        if a.dtype != object and b.dtype != object:
+            terms = (a * b).tolist()
+            acc = terms[0]
+            for term in terms[1:]:
+                acc = acc + term
+            return acc
+        return _ordered_sum(a * b, ())
+    if an == 2 and bn == 2:
+        return _ordered_sum(np.multiply(a.T[:, :, None], b[:, None, :], order="C"), (a.shape[0], b.shape[1]))
+    if bn == 1:
+        products = np.multiply(np.moveaxis(a, -1, 0), b.reshape((k,) + (1,) * (an - 1)), order="C")
         return _ordered_sum(products, a.shape[:-1])
-    shape = (k,) + (1,) * (a.ndim - 1) + b.shape[1:]
+    shape = (k,) + (1,) * (an - 1) + b.shape[1:]
     products = np.multiply(np.moveaxis(a, -1, 0)[..., None], b.reshape(shape), order="C")
     return _ordered_sum(products, a.shape[:-1] + b.shape[1:])
 

@@ -33,8 +33,8 @@ for the plant, hydrodynamics and controller.) Agreement of one step and one outp
 once the numeric path sums in a fixed order (components/backend.py); before that (numpy's BLAS ``@``, LAPACK
 ``dposv``, ``pow``) one step agreed to ~3e-14 and ``vcuuv_tracking`` to 7.5e-9 on the tracking errors ``e``, ``ed``,
 which a single ulp of q̇ already puts above 1e-10 of their range. The fixed order costs the pythonfmu flavour:
-the four components' step + outputs in-process 830-1000 µs vs 370-480 µs on main (same load), the 3 s
-``vcuuv_tracking`` run 3.6-4.0 s vs 2.9-3.4 s stepping. Not measured: sympy codegen and a hand-written C core
+the four components' step + outputs in-process 650 µs vs 330 µs on main (same load), the 10 s
+``vcuuv_tracking`` run's stepping 1.4-1.6× main's. Not measured: sympy codegen and a hand-written C core
 (both would need a second expression of the physics, or Python bindings to C that the pythonfmu FMUs cannot
 carry; tracing the existing wrappers changed ~250 lines of components/, none of the models' equations).
 """
