@@ -28,6 +28,7 @@ def _options(args: argparse.Namespace) -> Any:
         plot=False,
         progress=False,
         build=not args.no_build,
+        native=getattr(args, "native", False),
     )
 
 
@@ -140,6 +141,9 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive (.ssp)")
     _common(p)
     p.add_argument("-o", "--output", required=True, metavar="FILE.ssp")
+    p.add_argument(
+        "--native", action="store_true", help="package the native twins (fmus/native/) of the named components"
+    )
     add_algorithm_option(p, "recorded in the biouuv annotation")
     p.set_defaults(func=_cmd_export_ssp)
 
