@@ -8,7 +8,7 @@ as the plant and the hydrodynamics FMUs (components/tail/model.py) with its own 
 ``linear`` selects the linear rigid model (H(0), no Coriolis).
 
 The gains come from an LQR design on the per-joint error dynamics ë = v with Bryson's weights
-Q = diag(1/e_max², 1/ė_max²), R = 1/v_max², solved with python-control at initialisation. Defaults: the
+Q = diag(1/e_max², 1/ė_max²), R = 1/v_max², solved in closed form at initialisation. Defaults: the
 documents' design-spec limits e_max = 0.003 rad ("0.3 rad caudal max × 1 %"), ė_max = 0.019 rad/s, and
 v_max = 10 rad/s² — the largest error-correcting acceleration we allow beyond the feed-forward, about 1.5×
 the reference's own peak acceleration (caudal joint: 0.165 rad × (2π)² = 6.5 rad/s²), i.e. the actuators
