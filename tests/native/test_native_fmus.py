@@ -108,19 +108,34 @@ def drive_plant(path: Path, tmp: Path, start: dict[str, float], steps: int) -> n
     return np.array(rows)
 
 
-def test_tracking_native_equals_pythonfmu(fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path) -> None:
-    """vcuuv_tracking (2 s) in both flavours: every recorded signal agrees (to the bit; at least to 1e-10)."""
-    scenario = load_scenario(SCENARIOS / "vcuuv_tracking.yaml")
+#: the scenarios whose components all have native twins, and the stop time of the comparison [s]
+NATIVE_SCENARIOS = [
+    ("vcuuv_tracking", 2.0),  # the nominal tail
+    ("vcuuv_linear_controller", 0.5),  # linear = true in the controller's model (a traced branch)
+    ("vcuuv_linear_vs_nonlinear", 0.5),  # linear plant and controller
+    ("vcuuv_model_minus25", 0.5),  # model_error = 0.75: parameters scaled inside the generated init
+    ("vcuuv_model_plus25", 0.5),
+    ("vcuuv_loose_gains_minus25", 0.5),  # other Bryson limits
+    ("vcuuv_speed_sweep", 0.5),  # another forward speed
+]
+
+
+@pytest.mark.parametrize(("name", "stop"), NATIVE_SCENARIOS, ids=[n for n, _ in NATIVE_SCENARIOS])
+def test_scenario_native_equals_pythonfmu(
+    name: str, stop: float, fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
+) -> None:
+    """The scenario in both flavours: every recorded signal agrees (to the bit; at least to 1e-10)."""
+    scenario = load_scenario(SCENARIOS / f"{name}.yaml")
     results = {}
     for flavour, native in (("pythonfmu", False), ("native", True)):
         out = tmp_path / flavour
-        options = RunOptions(out_dir=out, plot=False, progress=False, stop=2.0, native=native, fmu_dir=fmu_dir)
+        options = RunOptions(out_dir=out, plot=False, progress=False, stop=stop, native=native, fmu_dir=fmu_dir)
         result = run_scenario(scenario, options)
-        # 2 s: the scenario's mean-thrust check (from 3 s) has no sample, so only the run's completion is asserted
-        assert result.summary["time_reached"] == pytest.approx(2.0) and not result.summary.get("error"), result.status
+        # a short run: checks meant for the full one may fail or see no sample; the run itself must complete
+        assert result.summary["time_reached"] == pytest.approx(stop) and not result.summary.get("error"), result.status
         results[flavour] = read_results(out / "results.csv")
     (head_py, py), (head_c, c) = results["pythonfmu"], results["native"]
-    assert head_py == head_c and py.shape == c.shape == (2001, 50)
+    assert head_py == head_c and py.shape == c.shape and py.shape[0] == round(stop / 1e-3) + 1
     worst = relative_errors(py, c).max(axis=0)
     assert worst.max() <= CRITERION, {h: w for h, w in zip(head_py, worst, strict=True) if w > CRITERION}
     differing = [h for h, column in zip(head_py, (py != c).T, strict=True) if column.any()]
