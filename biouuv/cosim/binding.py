@@ -26,6 +26,7 @@ from biouuv.cosim.fmu import RECORDABLE_TYPES
 from biouuv.cosim.graph import (
     Connection,
     Plan,
+    classify_loops,
     expand_indices,
     make_plan,
     resolve_connections,
@@ -86,6 +87,8 @@ class BoundComponent:
     retry_on_discard: int | None = None
     #: its outputs may be re-read after its inputs are set at a communication point (see :func:`rereadable`)
     refresh_outputs: bool = False
+    #: FMI 3 ``eventModeUsed``: re-read through Event Mode, which this scenario needs (see :func:`needs_event_mode`)
+    event_mode: bool = False
 
 
 @dataclass(frozen=True)
@@ -202,6 +205,13 @@ def bind(scenario: Scenario, descriptions: dict[str, FmuDescription], experiment
     for name, comp in components.items():
         plan.refresh[name] = rereadable(scenario.components[name], comp.description)
         comp.refresh_outputs = plan.refresh[name][0]
+    needed = needs_event_mode(scenario, descriptions, connections, plan)
+    for name, comp in components.items():
+        desc = comp.description
+        comp.event_mode = comp.refresh_outputs and desc.fmi_major == 3 and desc.has_event_mode and name in needed
+        if comp.refresh_outputs and desc.fmi_major == 3 and desc.has_event_mode and name not in needed:
+            plan.refresh[name] = (True, plan.refresh[name][1] + "; not needed by this scenario, so not used")
+    warnings += classify_loops(plan, components)
     _require_input_values(scenario, components, connections)
     events = [_bind_event(scenario, descriptions, i) for i in range(len(scenario.events))]
     record = _record_list(scenario, descriptions)
@@ -247,12 +257,51 @@ def rereadable(comp: ComponentSpec, desc: FmuDescription) -> tuple[bool, str]:
     ``generationTool`` is biouuv); ``refresh_outputs: true`` on a component opts a third-party FMU known to
     do the same in, ``refresh_outputs: false`` opts out."""
     ours = desc.generation_tool.startswith("biouuv ")
+    event_mode = desc.fmi_major == 3 and desc.has_event_mode
     if comp.refresh_outputs is not None:
         said = "true" if comp.refresh_outputs else "false"
-        return comp.refresh_outputs, f"refresh_outputs: {said} (the scenario's choice)"
+        through = " (through Event Mode)" if comp.refresh_outputs and event_mode and not ours else ""
+        return comp.refresh_outputs, f"refresh_outputs: {said} (the scenario's choice){through}"
     if ours:
         return True, "a biouuv FMU (computes its outputs on demand)"
+    if event_mode:
+        return True, (
+            "an FMI 3 FMU with Event Mode (hasEventMode): inputs set and outputs read in Event Mode "
+            "(fmi3EnterEventMode … fmi3UpdateDiscreteStates … fmi3EnterStepMode)"
+        )
+    if desc.fmi_major == 3:
+        return False, (
+            "an FMI 3 FMU without Event Mode (Step Mode returns the outputs of the last step; "
+            "'refresh_outputs: true' opts in)"
+        )
     return False, "a third-party FMU (FMI: no get after set without a step; 'refresh_outputs: true' opts in)"
+
+
+def needs_event_mode(
+    scenario: Scenario, descriptions: dict[str, FmuDescription], connections: list[Connection], plan: Plan
+) -> set[str]:
+    """The instances this scenario may re-read at a communication point — the targets of its events, every
+    instance behind them through feedthrough, and the instances in real algebraic loops that the algorithm
+    iterates: an FMI 3 FMU with Event Mode among them is instantiated with ``eventModeUsed`` (the others
+    need not pay for it)."""
+    from biouuv.cosim.graph import feedthrough_inputs
+
+    feedthrough = {name: feedthrough_inputs(desc) for name, desc in descriptions.items()}
+    behind: dict[str, set[str]] = {}
+    for conn in connections:
+        inputs = feedthrough[conn.target_instance]
+        if inputs is None or conn.target.name in inputs:
+            behind.setdefault(conn.source_instance, set()).add(conn.target_instance)
+    reached = {ref.instance for event in scenario.events for ref in event.values}
+    todo = list(reached)
+    while todo:
+        for nxt in behind.get(todo.pop(), ()):
+            if nxt not in reached:
+                reached.add(nxt)
+                todo.append(nxt)
+    if plan.iterates_loops:
+        reached |= {v.split(".", 1)[0] for loop in plan.loops for v in loop}
+    return reached
 
 
 def _require_retry_support(scenario: Scenario, comp: ComponentSpec, desc: FmuDescription) -> None:

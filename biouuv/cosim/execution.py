@@ -73,7 +73,13 @@ class Execution:
         passes = self.algorithm.settle(self.values)
         for inst in self.instances.values():
             inst.exit_initialization()
-        return passes + self.algorithm.settle(self.values)
+        passes += self.algorithm.settle(self.values)
+        for node in self.algorithm.nodes:  # FMI 3 eventModeUsed: initialisation ends in Event Mode
+            if getattr(node.instance, "event_mode", False):
+                if (request := node.instance.leave_event_mode()) is not None:
+                    self.termination = request
+                node.get_outputs(self.values)
+        return passes
 
     def run(self) -> None:
         """Step to the stop time, or until :attr:`interrupted` is set (see the module docstring)."""
@@ -88,12 +94,12 @@ class Execution:
         observe = partial(_call_due, self.observers)
         next_act = act(0, start)
         next_look = observe(0, start)
-        if self.interrupted is not None:
+        if self.interrupted is not None or self.termination is not None:
             return
         for n in range(exp.n_steps):
             request = step(n, start + n * h, values)
             if solve is not None:
-                solve(values)
+                request = solve(values, start + (n + 1) * h) or request
             if not finite():
                 self._stop_on_nonfinite(start + (n + 1) * h)
             done = self.steps_done = n + 1

@@ -102,6 +102,9 @@ class VariableInfo:
     description: str
     dependencies: tuple[str, ...] | None = None  # for outputs; None = not declared (all inputs)
     dimensions: int = 0  # FMI 3 array dimensions (0: a scalar)
+    #: an Enumeration's declared items as (name, value), from its type (FMI 2 ``TypeDefinitions/SimpleType/
+    #: Enumeration``, FMI 3 ``TypeDefinitions/EnumerationType``); None for every other type
+    items: tuple[tuple[str, int], ...] | None = None
 
     @property
     def is_tunable(self) -> bool:
@@ -175,6 +178,21 @@ def _parse_start(value: str | None, kind: str) -> Any:
     return value
 
 
+def _enumeration_items(var: Any) -> tuple[tuple[str, int], ...] | None:
+    """(name, value) of each item of an Enumeration variable's declared type (None: no type declared, which
+    a valid model description does not do — then no check is made)."""
+    declared = getattr(var, "declaredType", None)
+    if declared is None or not declared.items:
+        return None
+    items = []
+    for item in declared.items:
+        try:
+            items.append((str(item.name), int(item.value)))
+        except (TypeError, ValueError):
+            return None  # an item without an integer value: nothing to check against
+    return tuple(items)
+
+
 def _float_or_none(value: str | None) -> float | None:
     try:
         return None if value is None else float(value)
@@ -199,6 +217,8 @@ class FmuDescription:
     default_step: float | None
     default_tolerance: float | None = None  # DefaultExperiment tolerance: given to the FMU at initialisation
     generation_tool: str = ""
+    #: FMI 3 ``hasEventMode``: the FMU can enter Event Mode, where it recomputes outputs after inputs are set
+    has_event_mode: bool = False
     _tmp: Any = field(default=None, repr=False)
 
     @classmethod
@@ -268,6 +288,7 @@ class FmuDescription:
                 max=_float_or_none(var.max),
                 description=var.description or "",
                 dimensions=len(getattr(var, "dimensions", None) or ()),
+                items=_enumeration_items(var) if var.type == "Enumeration" else None,
             )
         for unknown in model.outputs:
             if unknown.variable is None or unknown.variable.name not in variables:
@@ -291,6 +312,7 @@ class FmuDescription:
             default_step=_float_or_none(experiment.stepSize) if experiment is not None else None,
             default_tolerance=_float_or_none(experiment.tolerance) if experiment is not None else None,
             generation_tool=model.generationTool or "",
+            has_event_mode=fmi_major == 3 and bool(getattr(cs, "hasEventMode", False)),
             _tmp=tmp,
         )
 
@@ -395,9 +417,12 @@ class RealPort:
 class FmuInstance:
     """An instantiated FMU: lifecycle, typed get/set, doStep with status handling, state save/restore."""
 
-    def __init__(self, description: FmuDescription, instance_name: str, logging: bool = True):
+    def __init__(self, description: FmuDescription, instance_name: str, logging: bool = True, event_mode: bool = False):
         self.description = description
         self.name = instance_name
+        #: FMI 3 ``eventModeUsed``: instantiated to use Event Mode (:meth:`enter_event_mode`); the FMU is then in
+        #: Event Mode after initialisation and after a step that reports ``eventHandlingNeeded``
+        self.event_mode = event_mode and description.fmi_major == 3 and description.has_event_mode
         self.log: list[str] = []
         self.log_total = 0  # lines ever logged (``log`` keeps the last 200)
         self.time: float | None = None
@@ -486,6 +511,7 @@ class FmuInstance:
                 "fmi3InstantiateCoSimulation",
                 lambda: self.fmu.instantiate(
                     loggingOn=self._logging,
+                    eventModeUsed=self.event_mode,
                     logMessage=lambda env, status, category, message: self._record_log(status, category, message),
                 ),
             )
@@ -499,7 +525,50 @@ class FmuInstance:
             self._guard("fmi3EnterInitializationMode", self.fmu.enterInitializationMode, tolerance, start, stop)
 
     def exit_initialization(self) -> None:
+        """Leave initialisation. An FMU instantiated with :attr:`event_mode` is then in Event Mode (FMI 3.0
+        co-simulation with ``eventModeUsed``): the caller ends it with :meth:`leave_event_mode` before the
+        first step."""
         self._guard("ExitInitializationMode", self.fmu.exitInitializationMode)
+
+    # ---- FMI 3 Event Mode ----------------------------------------------------------------------------
+    def enter_event_mode(self) -> None:
+        """fmi3EnterEventMode (only for an instance with :attr:`event_mode`): from here on the FMU recomputes
+        its outputs after its inputs are set, until :meth:`leave_event_mode`."""
+        self._guard("fmi3EnterEventMode", self.fmu.enterEventMode)
+
+    def update_discrete_states(self) -> str | None:
+        """fmi3UpdateDiscreteStates until ``discreteStatesNeedUpdate`` is false (at most 100 times), in Event
+        Mode. Returns a termination request (``terminateSimulation``) if the FMU made one."""
+        for _ in range(100):
+            update, terminate, *_ = self._guard("fmi3UpdateDiscreteStates", self.fmu.updateDiscreteStates)
+            if terminate:
+                at = f" at t = {self.time:.9g} s" if self.time is not None else ""
+                said = (
+                    f"component '{self.name}' asked to end the simulation: fmi3UpdateDiscreteStates returned "
+                    f"terminateSimulation = true{at}"
+                )
+                self.note(f"[master] {said}")
+                return said
+            if not update:
+                return None
+        raise FmuCallError(
+            self.name,
+            "fmi3UpdateDiscreteStates",
+            "an event iteration that never ends",
+            self.time,
+            self.log[-20:],
+            message=f"component '{self.name}': discreteStatesNeedUpdate was still true after 100 "
+            "fmi3UpdateDiscreteStates calls",
+        )
+
+    def enter_step_mode(self) -> None:
+        self._guard("fmi3EnterStepMode", self.fmu.enterStepMode)
+
+    def leave_event_mode(self) -> str | None:
+        """:meth:`update_discrete_states`, then fmi3EnterStepMode; returns a termination request, if any."""
+        request = self.update_discrete_states()
+        self.enter_step_mode()
+        return request
 
     def do_step(self, t: float, h: float) -> str | None:
         """fmi2DoStep / fmi3DoStep; raises :class:`FmuCallError` unless OK/Warning.
@@ -523,12 +592,16 @@ class FmuInstance:
             if self.description.fmi_major == 2:
                 self.fmu.doStep(t, h)
             else:
-                _, terminate, early, last = self.fmu.doStep(t, h)
+                event, terminate, early, last = self.fmu.doStep(t, h)
                 reached = not early or math.isclose(last, t + h, rel_tol=0, abs_tol=1e-12 * max(1.0, abs(t + h)))
                 if terminate:
                     return self._terminated("fmi3DoStep", "returned terminateSimulation = true", t, h, reached, last)
                 if not reached:
                     raise FmuCallError(self.name, "fmi3DoStep", f"early return at {last}", t, self.log[-20:])
+                if event and self.event_mode:  # eventHandlingNeeded: the FMU's event is handled at t + h
+                    self.time = t + h
+                    self._guard("fmi3EnterEventMode", self.fmu.enterEventMode)
+                    return self.leave_event_mode()
         except FMICallException as exc:
             self.time = t
             raise self.call_error("doStep", exc.status) from exc

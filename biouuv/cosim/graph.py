@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 from biouuv.scenario import ConnectionSpec, Scenario, ScenarioError, SignalRef, did_you_mean
 
 if TYPE_CHECKING:
+    from biouuv.cosim.binding import BoundComponent
     from biouuv.cosim.fmu import FmuDescription, VariableInfo
 
 SOURCE_CAUSALITIES = ("output", "calculatedParameter", "parameter")
@@ -67,6 +68,11 @@ class Plan:
     iterates_loops: bool = True  # the algorithm re-solves real loops at every communication point
     #: instance → whether and why its outputs are re-read after an event changes its inputs (filled by binding)
     refresh: dict[str, tuple[bool, str]] = field(default_factory=dict)
+    #: how each of :attr:`loops` is solved while stepping (:func:`classify_loops`): "iterate", "restep" or
+    #: "delay", and why (filled by binding; empty: every loop iterated)
+    loop_modes: list[tuple[str, str]] = field(default_factory=list)
+    #: instances whose step is repeated from a saved state while a loop through them is solved
+    restep: list[str] = field(default_factory=list)
 
     def describe(self, base_step: float) -> str:
         """Human-readable coupling plan (``biouuv run --plan``)."""
@@ -87,7 +93,10 @@ class Plan:
             mark = "  ONE-STEP DELAY" if text in self.delayed else ""
             lines.append(f"  {text}: {self.timing[text]}{conv}{mark}")
         if self.refresh:
-            lines.append("at events (a change reaches the FMUs behind the changed one through feedthrough):")
+            lines.append(
+                "outputs after a set (at events a change reaches the FMUs behind the changed one through "
+                "feedthrough; a loop is iterated through the FMUs re-read):"
+            )
             for name in self.order:
                 if name in self.refresh:
                     again, why = self.refresh[name]
@@ -99,9 +108,13 @@ class Plan:
                 if self.iterates_loops
                 else "not iterated while stepping: each carries a one-step delay"
             )
+            if self.iterates_loops and any(mode != "iterate" for mode, _ in self.loop_modes):
+                how = "each solved as said"
             lines.append(f"real algebraic loops ({how}):")
-            for loop in self.loops:
-                lines.append("  " + " -> ".join(loop))
+            for i, loop in enumerate(self.loops):
+                mode, why = self.loop_modes[i] if i < len(self.loop_modes) else ("iterate", "")
+                said = "" if mode == "iterate" or not self.iterates_loops else f": {why}"
+                lines.append("  " + " -> ".join(loop) + said)
         else:
             lines.append("real algebraic loops: none")
         return "\n".join(lines)
@@ -313,40 +326,169 @@ def algebraic_loops(descriptions: dict[str, FmuDescription], connections: Iterab
 def stepping_order(
     instances: Sequence[str], connections: Iterable[Connection], feedthrough: dict[str, set[str] | None]
 ) -> tuple[list[str], list[list[str]]]:
-    """Topological order of the FMU-level feedthrough graph (ties and cycles by scenario order).
+    """Topological order of the FMU-level feedthrough graph, the same whatever the order of ``instances``
+    (the listing in the file); returns (order, FMU-level cycles broken, each starting at the FMU that steps
+    first).
 
-    ``feedthrough`` maps each instance to the inputs some output depends on (None: all of them).
-    """
-    preds: dict[str, set[str]] = {name: set() for name in instances}
+    ``feedthrough`` maps each instance to the inputs some output depends on (None: all of them). An edge
+    A → B (A's output feeds an input of B that an output of B depends on) puts A before B. Among the FMUs
+    free to step, one that no other FMU free to step feeds from a state output (an output without
+    dependencies) goes first, so that such a connection carries the newest value where it can; then by
+    name. A cycle of edges is broken in
+    the first (by name) strongly connected component that no other remaining FMU feeds, at an FMU through
+    which no chain of variables runs into the others of the cycle (ModelStructure dependencies: what it
+    passes on are states, or read by inputs that no connected output depends on), and of those at the one
+    with the fewest outputs with direct feedthrough into the cycle, then by name: stepped first with its
+    inputs from the start of the step it is exact, and the others then see its newest outputs."""
+    names = sorted(instances)
+    preds: dict[str, set[str]] = {name: set() for name in names}  # feedthrough edges
+    fed_by: dict[str, set[str]] = {name: set() for name in names}  # fed by a state output (no dependencies)
+    #: the FMUs an FMU feeds from an output that depends on its inputs, into an input that a connected output
+    #: of the target depends on: a chain of variables runs through both (ModelStructure dependencies)
+    direct: dict[str, set[str]] = {name: set() for name in names}
+    #: the inputs ("instance\0input") an FMU feeds from outputs with direct feedthrough
+    fed_through: dict[str, set[str]] = {name: set() for name in names}
+    onward: dict[str, set[str] | None] = {name: set() for name in names}  # inputs a connected output depends on
     for conn in connections:
-        inputs = feedthrough.get(conn.target_instance)
-        if conn.source_instance != conn.target_instance and (inputs is None or conn.target.name in inputs):
-            preds[conn.target_instance].add(conn.source_instance)
+        known = onward[conn.source_instance]
+        deps = conn.source.dependencies if conn.source.causality == "output" else ()
+        if known is not None:
+            onward[conn.source_instance] = None if deps is None else known | set(deps)
+    for conn in connections:
+        src, dst = conn.source_instance, conn.target_instance
+        if src == dst:
+            continue
+        if conn.source.causality == "output" and conn.source.dependencies == ():
+            fed_by[dst].add(src)  # a state output: its consumer should see its newest value
+        inputs = feedthrough.get(dst)
+        if inputs is None or conn.target.name in inputs:
+            preds[dst].add(src)
+        deps = conn.source.dependencies if conn.source.causality == "output" else ()
+        if deps is None or len(deps) > 0:
+            fed_through[src].add(f"{dst}\0{conn.target.name}")
+            if onward[dst] is None or conn.target.name in onward[dst]:  # type: ignore[operator]
+                direct[src].add(dst)  # src's inputs reach dst's connected outputs: a chain of variables
     order: list[str] = []
     broken: list[list[str]] = []
-    remaining = list(instances)
-    while remaining:
-        alive = set(remaining)
+    alive = set(names)
+    while alive:
+        remaining = [n for n in names if n in alive]
         ready = [n for n in remaining if not (preds[n] & alive)]
-        if not ready:
-            broken.append(_cycle_from(remaining[0], preds, alive))
-            ready = [remaining[0]]
-        order.append(ready[0])
-        remaining.remove(ready[0])
+        if ready:
+            free = set(ready)
+            pick = next((n for n in ready if not (fed_by[n] & free)), ready[0])
+        else:
+            pick = _break_cycle(remaining, preds, direct, fed_through, alive)
+            broken.append(_cycle_from(pick, preds, alive))
+        order.append(pick)
+        alive.discard(pick)
     return order, broken
 
 
+def _break_cycle(
+    remaining: list[str],
+    preds: dict[str, set[str]],
+    direct: dict[str, set[str]],
+    fed_through: dict[str, set[str]],
+    alive: set[str],
+) -> str:
+    """Where to break the feedthrough cycles among ``remaining`` (see :func:`stepping_order`): in the first
+    source component, the FMU with no chain of variables through it into the component, then with the fewest
+    outputs with direct feedthrough feeding the component, then by name."""
+    succ = {n: sorted(m for m in remaining if n in preds[m]) for n in remaining}
+    components = _tarjan(remaining, succ)
+    member = {n: i for i, comp in enumerate(components) for n in comp}
+    sources = [
+        sorted(comp)
+        for i, comp in enumerate(components)
+        if len(comp) > 1 and not any(member[p] != i for n in comp for p in preds[n] & alive)
+    ]
+    first = min(sources) if sources else sorted(remaining)
+    cycle = set(first)
+
+    def key(name: str) -> tuple[bool, int, str]:
+        feeding = [t for t in fed_through[name] if t.split("\0")[0] in cycle]
+        return bool(direct[name] & cycle), len(feeding), name
+
+    return min(first, key=key)
+
+
 def _cycle_from(start: str, preds: dict[str, set[str]], alive: set[str]) -> list[str]:
-    path = [start]
-    node = start
-    while True:
-        candidates = sorted(p for p in preds[node] if p in alive)
-        if not candidates:
-            return path
-        node = candidates[0]
-        if node in path:
-            return path[path.index(node) :][::-1]
-        path.append(node)
+    """The shortest cycle of feedthrough edges through ``start`` among ``alive`` (breadth first, names in
+    order), in the stepping direction and starting at ``start``; ``[start]`` if there is none."""
+    succ = {n: sorted(m for m in alive if n in preds[m]) for n in alive}
+    previous: dict[str, str] = {}
+    frontier = [start]
+    while frontier:
+        nxt: list[str] = []
+        for node in frontier:
+            for m in succ[node]:
+                if m == start:
+                    path = [node]
+                    while path[-1] != start:
+                        path.append(previous[path[-1]])
+                    return path[::-1]
+                if m not in previous:
+                    previous[m] = node
+                    nxt.append(m)
+        frontier = nxt
+    return [start]
+
+
+def classify_loops(plan: Plan, components: dict[str, BoundComponent]) -> list[str]:
+    """How each real algebraic loop of ``plan`` is solved at a communication point, following the rule for
+    re-reading outputs after a set (:func:`biouuv.cosim.binding.rereadable`); fills :attr:`Plan.loop_modes`,
+    :attr:`Plan.restep` and, for broken loops, :attr:`Plan.delayed`; returns a warning per broken loop.
+
+    - every FMU in the loop may be re-read: **iterate** — inputs set, outputs read, to the tolerance;
+    - the others can save and restore their state (``canGetAndSetFMUstate``): **restep** — their step to this
+      point is repeated from the state saved before it, with the loop's newest inputs held over the step,
+      until the loop's values converge (the loop is solved at t + h with the inputs at t + h);
+    - else **delay**: the loop is not iterated; the connections in it that run against the stepping order
+      carry a one-step delay (named in ``--plan``)."""
+    warnings: list[str] = []
+    plan.loop_modes = []
+    plan.restep = []
+    position = {name: i for i, name in enumerate(plan.order)}
+    for loop in plan.loops:
+        names = list(dict.fromkeys(v.split(".", 1)[0] for v in loop))
+        if not plan.iterates_loops:
+            plan.loop_modes.append(("delay", "not iterated by this algorithm"))
+            continue
+        fixed = [n for n in names if not components[n].refresh_outputs]
+        if not fixed:
+            plan.loop_modes.append(("iterate", "every FMU in it may be re-read after a set"))
+            continue
+        stateless = [n for n in fixed if not components[n].description.can_get_set_state]
+        if not stateless:
+            plan.loop_modes.append(
+                (
+                    "restep",
+                    f"iterated, repeating the step of {', '.join(fixed)} from its saved state (it may not be "
+                    "re-read after a set, but can get and set its FMU state)",
+                )
+            )
+            plan.restep += [n for n in fixed if n not in plan.restep]
+            continue
+        members = set(loop)
+        late = [
+            str(c)
+            for c in plan.connections
+            if f"{c.source_instance}.{c.source.name}" in members
+            and f"{c.target_instance}.{c.target.name}" in members
+            and position[c.source_instance] >= position[c.target_instance]
+        ]
+        plan.delayed += [text for text in late if text not in plan.delayed]
+        why = (
+            f"{', '.join(stateless)} may not be re-read after a set and cannot get and set its FMU state "
+            "(canGetAndSetFMUstate is not true)"
+        )
+        plan.loop_modes.append(("delay", f"ONE-STEP DELAY on {', '.join(late)}: not iterated, as {why}"))
+        warnings.append(
+            f"the algebraic loop {' -> '.join(loop)} is not iterated: {why}; it is broken with a one-step delay "
+            f"on {', '.join(late)}"
+        )
+    return warnings
 
 
 def feedthrough_inputs(desc: FmuDescription) -> set[str] | None:
@@ -399,6 +541,7 @@ __all__ = [
     "Plan",
     "ScenarioError",
     "algebraic_loops",
+    "classify_loops",
     "make_plan",
     "resolve_connections",
     "resolve_variable",

@@ -199,6 +199,18 @@ class WatchedInstance:
     def exit_initialization(self) -> None:
         self._timed(f"{self._fmi}ExitInitializationMode", self.inner.exit_initialization)
 
+    def enter_event_mode(self) -> None:
+        self._timed("fmi3EnterEventMode", self.inner.enter_event_mode)
+
+    def update_discrete_states(self) -> str | None:
+        return self._timed("fmi3UpdateDiscreteStates", self.inner.update_discrete_states)
+
+    def enter_step_mode(self) -> None:
+        self._timed("fmi3EnterStepMode", self.inner.enter_step_mode)
+
+    def leave_event_mode(self) -> str | None:
+        return self._timed("fmi3UpdateDiscreteStates/EnterStepMode", self.inner.leave_event_mode)
+
     def do_step(self, t: float, h: float) -> str | None:
         wd = self.watchdog
         wd.arm(self, f"{self._fmi}DoStep", t, self.timeout)
@@ -359,9 +371,9 @@ def guarded_instance(component: Any, watchdog: Watchdog | None, on_retry: Callab
     if component.isolate:
         from biouuv.cosim.worker import IsolatedInstance
 
-        inst = IsolatedInstance(desc, component.name, timeout=component.timeout)
+        inst = IsolatedInstance(desc, component.name, timeout=component.timeout, event_mode=component.event_mode)
     else:
-        inst = FmuInstance(desc, component.name)
+        inst = FmuInstance(desc, component.name, event_mode=component.event_mode)
         if component.timeout:
             assert watchdog is not None, "a timed in-process component needs the watchdog"
             inst = WatchedInstance(inst, watchdog, component.timeout)

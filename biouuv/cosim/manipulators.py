@@ -44,6 +44,8 @@ class EventManipulator(Manipulator):
         self.pending: list[BoundEvent] = list(system.events)  # in time order
         self.order, self.downstream = refresh_graph(system, nodes)
         self.rereadable = {name: comp.refresh_outputs for name, comp in system.components.items()}
+        #: FMI 3 FMUs refreshed in Event Mode
+        self.event_mode = {name for name, comp in system.components.items() if comp.event_mode}
         #: instances feeding a connection that is not Float64 (its change cannot be seen in ``values``)
         self.slow_sources = {link.source.name for node in nodes.values() for link in node.slow_inputs}
         self.current: dict[tuple[str, str], Any] = {}  # values set on variables without a connection
@@ -66,23 +68,53 @@ class EventManipulator(Manipulator):
         """Refresh the changed FMUs and, through feedthrough, every FMU behind them whose outputs may be
         re-read (:func:`biouuv.cosim.binding.rereadable`): inputs set, outputs read, in the feedthrough
         graph's order, again while anything changes (a false FMU-level cycle; at most one pass per FMU), so
-        the result does not depend on the order of the components. An FMU that may not be re-read sees the
-        change through its next step."""
+        the result does not depend on the order of the components. An FMI 3 FMU with Event Mode is refreshed
+        in Event Mode: entered before its first set, its discrete states updated once nothing else changes
+        (outputs read again, and what changed passed on), then back to Step Mode. An FMU that may not be
+        re-read sees the change through its next step."""
+        entered: list[Node] = []
+        try:
+            for _ in range(2 * len(self.order) + 2):
+                if not dirty:
+                    dirty = self._update_discrete_states(entered)
+                    if not dirty:
+                        return
+                dirty = self._pass(dirty, entered)
+            self._update_discrete_states(entered)  # a loop through feedthrough: what it reached stands
+        finally:
+            for node in entered:
+                node.instance.enter_step_mode()
+
+    def _pass(self, dirty: set[str], entered: list[Node]) -> set[str]:
+        """One refresh pass in the feedthrough order; returns the instances behind those that changed."""
         values = self.values
-        for _ in range(len(self.order) + 1):
-            if not dirty:
-                return
-            changed: set[str] = set()
-            for node in self.order:
-                if node.name not in dirty or not self.rereadable[node.name]:
-                    continue
-                dirty.discard(node.name)
-                before = values[node.out_start : node.out_stop]
-                node.set_inputs(values)
-                node.get_outputs(values)
-                if values[node.out_start : node.out_stop] != before or node.name in self.slow_sources:
-                    changed |= self.downstream[node.name]
-            dirty = changed
+        changed: set[str] = set()
+        for node in self.order:
+            if node.name not in dirty or not self.rereadable[node.name]:
+                continue
+            dirty.discard(node.name)
+            if node.name in self.event_mode and node not in entered:
+                node.instance.enter_event_mode()
+                entered.append(node)
+            before = values[node.out_start : node.out_stop]
+            node.set_inputs(values)
+            node.get_outputs(values)
+            if values[node.out_start : node.out_stop] != before or node.name in self.slow_sources:
+                changed |= self.downstream[node.name]
+        return changed
+
+    def _update_discrete_states(self, entered: list[Node]) -> set[str]:
+        """fmi3UpdateDiscreteStates on the FMUs in Event Mode (each until it needs no more); returns the
+        instances behind those whose outputs changed."""
+        values = self.values
+        changed: set[str] = set()
+        for node in entered:
+            before = values[node.out_start : node.out_stop]
+            node.instance.update_discrete_states()
+            node.get_outputs(values)
+            if values[node.out_start : node.out_stop] != before or node.name in self.slow_sources:
+                changed |= self.downstream[node.name]
+        return changed
 
     def _apply(self, event: BoundEvent, t: float) -> set[str]:
         """Apply ``event`` at communication point ``t``; returns the instances it touched."""

@@ -106,10 +106,16 @@ class IsolatedInstance:
     """An FMU instance living in a worker process (see the module docstring)."""
 
     def __init__(
-        self, description: FmuDescription, instance_name: str, timeout: float | None = None, logging: bool = True
+        self,
+        description: FmuDescription,
+        instance_name: str,
+        timeout: float | None = None,
+        logging: bool = True,
+        event_mode: bool = False,
     ):
         self.description = description
         self.name = instance_name
+        self.event_mode = event_mode and description.fmi_major == 3 and description.has_event_mode
         self.timeout = timeout
         self.log: list[str] = []
         self.log_total = 0
@@ -142,7 +148,7 @@ class IsolatedInstance:
         child.close()
         self._conn = Connection(parent.detach())
         self._request(
-            ["open", str(description.path), str(description.unzip_dir), instance_name, logging],
+            ["open", str(description.path), str(description.unzip_dir), instance_name, logging, self.event_mode],
             "loading the FMU in its worker process",
             STARTUP_TIMEOUT_S,
         )
@@ -279,6 +285,22 @@ class IsolatedInstance:
         self._epoch += 1
         self._request(["exit_init"], f"{self._fmi}ExitInitializationMode")
 
+    def enter_event_mode(self) -> None:
+        self._epoch += 1
+        self._request(["enter_event"], "fmi3EnterEventMode")
+
+    def update_discrete_states(self) -> str | None:
+        self._epoch += 1
+        return self._request(["update_discrete"], "fmi3UpdateDiscreteStates")
+
+    def enter_step_mode(self) -> None:
+        self._epoch += 1
+        self._request(["enter_step"], "fmi3EnterStepMode")
+
+    def leave_event_mode(self) -> str | None:
+        self._epoch += 1
+        return self._request(["leave_event"], "fmi3UpdateDiscreteStates/EnterStepMode")
+
     def do_step(self, t: float, h: float) -> str | None:
         self._epoch += 1
         self.time = t
@@ -385,9 +407,9 @@ class _Server:
     def dispatch(self, op: list) -> tuple[Any, Any]:
         name = op[0]
         if name == "open":
-            _, path, unzip_dir, instance_name, logging = op
+            _, path, unzip_dir, instance_name, logging, event_mode = op
             description = FmuDescription.from_directory(Path(path), Path(unzip_dir))
-            self.inst = inst = FmuInstance(description, instance_name, logging=logging)
+            self.inst = inst = FmuInstance(description, instance_name, logging=logging, event_mode=event_mode)
             record = inst._record_log
 
             def record_and_echo(status: int, category: bytes | None, message: bytes | None) -> None:
@@ -415,6 +437,14 @@ class _Server:
             inst.enter_initialization(op[1], op[2], op[3])
         elif name == "exit_init":
             inst.exit_initialization()
+        elif name == "enter_event":
+            inst.enter_event_mode()
+        elif name == "leave_event":
+            return inst.leave_event_mode(), None
+        elif name == "update_discrete":
+            return inst.update_discrete_states(), None
+        elif name == "enter_step":
+            inst.enter_step_mode()
         elif name == "port":
             port = inst.real_port(op[1], op[2])
             self.ports.append(port)

@@ -161,9 +161,10 @@ def _feedthrough_chain(folder: Path, fmu: Path, values: dict, tmp_path: Path) ->
 @pytest.mark.parametrize(("version", "values"), [(3, FMI3_VALUES), (2, FMI2_VALUES)], ids=["fmi3", "fmi2"])
 def test_feedthrough_every_type_set_connected_recorded_evented(thirdparty, tmp_path, capsys, version, values):
     """The FMU passes each input to its output, so b's outputs are a's inputs: the start values up to the
-    event at 0.5 s (in effect at the communication point after it: the FMU is not refreshed at 0.5 s, as
-    FMI step mode gives no new outputs without a step), the event's values after; strings quoted in the
-    CSV, binaries as hexadecimal text, integers exact (2**53 included), the check on an Int32 passes."""
+    event at 0.5 s, the event's values after; strings quoted in the CSV, binaries as hexadecimal text,
+    integers exact (2**53 included), the check on an Int32 passes. FMI 3 ``Feedthrough`` has Event Mode:
+    a and b are refreshed in it at 0.5 s, so b's outputs change at 0.5 s; FMI 2 gives no new outputs
+    without a step, so there they change at the communication point after the event."""
     fmu = thirdparty / f"reference-fmus-fmi{version}" / "Feedthrough.fmu"
     scenario = _feedthrough_chain(tmp_path, fmu, values, tmp_path)
     code, _, err = _run(capsys, str(scenario), "--out", str(tmp_path / "out"))
@@ -176,7 +177,7 @@ def test_feedthrough_every_type_set_connected_recorded_evented(thirdparty, tmp_p
         t = float(row["time"])
         assert float(row["a.Float64_tunable_parameter"]) == (4.0 if t >= 0.5 - 1e-9 else 0.0)
         for name, (start, after) in values.items():
-            expected = start if t < 0.55 else after
+            expected = start if t < (0.45 if version == 3 else 0.55) else after
             cell = row[f"b.{name.replace('_input', '_output')}"]
             if isinstance(expected, str):
                 assert cell == expected, (t, name)
@@ -340,6 +341,24 @@ def test_event_reaches_the_feedthrough_chain_whatever_the_component_order(thirdp
     assert results[0]["ctrl.u"][at_event] != results[0]["ctrl.u"][at_event - 1]
 
 
+def test_without_the_opt_in_the_listing_order_still_never_changes_the_result(thirdparty, fmu_dir, tmp_path, capsys):
+    """The gain not re-read (no opt-in): the stepping order no longer follows the listing (the FMU-level
+    cycle plant -> ctrl -> gain is broken at plant, whose output to it is a state), so plant.x is the same
+    to the bit whether the gain is listed first or last (before: 1.48e-3 m apart)."""
+    results = []
+    for first in (True, False):
+        scenario = _spring_pid_with_gain(thirdparty, tmp_path, first, None)
+        code, plan, err = _run(capsys, str(scenario), "--plan", "--fmu-dir", str(fmu_dir))
+        assert code == 0, err
+        assert "1. plant" in plan and "2. ctrl" in plan and "3. gain" in plan
+        out = tmp_path / scenario.stem
+        code, _, err = _run(capsys, str(scenario), "--out", str(out), "--fmu-dir", str(fmu_dir))
+        assert code == 0, err
+        results.append(read_results(out / "results.csv"))
+    np.testing.assert_array_equal(results[0]["plant.x"], results[1]["plant.x"])
+    np.testing.assert_array_equal(results[0]["gain.y"], results[1]["gain.y"])
+
+
 def test_plan_says_which_fmus_are_re_read_at_events(thirdparty, fmu_dir, tmp_path, capsys):
     """Without the opt-in the gain (FMI 2: no get after set without a step) sees the change through its next
     step: gain.y at the event point still holds the value from before it, and ``--plan`` says so."""
@@ -353,3 +372,91 @@ def test_plan_says_which_fmus_are_re_read_at_events(thirdparty, fmu_dir, tmp_pat
     data = read_results(tmp_path / "out" / "results.csv")
     at_event = round(1.0 / 0.001)
     assert data["ctrl.u"][at_event] != data["gain.y"][at_event]
+
+
+# ---- algebraic loops through third-party FMUs ---------------------------------------------------------------
+def _p_loop(thirdparty: Path, folder: Path, fmu: str, inp: str, out: str, isolate: bool = False) -> Path:
+    """ctrl (ours, u = 0.5·(setpoint − y): a P controller) in a real algebraic loop with a third-party FMU
+    whose output equals its input: u = 0.5·(r − u), so u = r/3 where the loop is solved. r = 1.5, then 3.0
+    from t = 0.5 s."""
+    extra: dict = {"parameters": {"k": 1.0}} if "Gain" in fmu else {}
+    if isolate:
+        extra["isolate"] = True
+    scenario = {
+        "name": "p_loop",
+        "experiment": {"stop": 1.0, "step": 0.1, "tolerance": 1e-12, "max_iterations": 200},
+        "components": {
+            "ctrl": {"fmu": "PidController", "parameters": {"kp": 0.5}, "start": {"setpoint": 1.5}},
+            "x": {"fmu": str(thirdparty / fmu), **extra},
+        },
+        "connections": [f"ctrl.u -> x.{inp}", f"x.{out} -> ctrl.y"],
+        "record": ["ctrl.u", f"x.{out}"],
+        "events": [{"time": 0.5, "set": {"ctrl.setpoint": 3.0}}],
+    }
+    path = folder / "p_loop.yaml"
+    path.write_text(json.dumps(scenario))
+    return path
+
+
+FT_IN, FT_OUT = "Float64_continuous_input", "Float64_continuous_output"
+
+
+@pytest.mark.parametrize(
+    ("version", "isolate"),
+    [(2, False), (3, False), (2, True), (3, True)],
+    ids=["fmi2-restep", "fmi3-event-mode", "fmi2-restep-isolated", "fmi3-event-mode-isolated"],
+)
+def test_a_loop_through_a_reference_fmu_is_solved_by_the_fmi_rules(
+    thirdparty, fmu_dir, tmp_path, capsys, version, isolate
+):
+    """FMI 2 ``Feedthrough`` may not be re-read after a set but can get and set its state: its step is
+    repeated from the saved state until the loop converges. FMI 3 ``Feedthrough`` has Event Mode: the loop
+    is iterated in it. Either way u = r/3 at every communication point but the event's (where only ctrl
+    is refreshed at once): 0.5, then 1.0 from 0.6 s. The same in a worker process (``isolate: true``)."""
+    fmu = f"reference-fmus-fmi{version}/Feedthrough.fmu"
+    scenario = _p_loop(thirdparty, tmp_path, fmu, FT_IN, FT_OUT, isolate)
+    code, plan, err = _run(capsys, str(scenario), "--plan", "--fmu-dir", str(fmu_dir))
+    assert code == 0, err
+    if version == 2:
+        assert "repeating the step of x from its saved state" in plan
+    else:
+        assert "x: outputs re-read at once — an FMI 3 FMU with Event Mode" in plan
+        assert "ctrl.u -> x.Float64_continuous_input -> x.Float64_continuous_output -> ctrl.y\n" in plan + "\n"
+    code, _, err = _run(capsys, str(scenario), "--out", str(tmp_path / "out"), "--fmu-dir", str(fmu_dir))
+    assert code == 0, err
+    r = read_results(tmp_path / "out" / "results.csv")
+    expected = np.where(r["time"] < 0.45, 0.5, 1.0)
+    solved = np.abs(r["time"] - 0.5) > 1e-9
+    np.testing.assert_allclose(r["ctrl.u"][solved], expected[solved], rtol=1e-11)
+    np.testing.assert_allclose(r[f"x.{FT_OUT}"][solved], expected[solved], rtol=1e-11)
+
+
+def test_a_loop_through_an_fmu_that_cannot_save_its_state_carries_a_one_step_delay(
+    thirdparty, fmu_dir, tmp_path, capsys
+):
+    """OpenModelica's Gain may not be re-read and cannot get and set its state (canGetAndSetFMUstate
+    false): the loop is broken with a one-step delay on gain.y -> ctrl.y, which ``--plan`` names and the
+    run warns about. The run is then the recurrence u[n+1] = 0.5·(r − y[n]), y[n+1] = u[n+1] (y[5] still
+    0.5 when the event refreshes ctrl at t = 0.5 s)."""
+    scenario = _p_loop(thirdparty, tmp_path, "openmodelica/Modelica.Blocks.Math.Gain.fmu", "u", "y")
+    code, plan, err = _run(capsys, str(scenario), "--plan", "--fmu-dir", str(fmu_dir))
+    assert code == 0, err
+    assert "x.y -> ctrl.y: value at the start of the step: the source steps later  ONE-STEP DELAY" in plan
+    assert "ONE-STEP DELAY on x.y -> ctrl.y: not iterated, as x may not be re-read" in plan
+    code, _, err = _run(capsys, str(scenario), "--out", str(tmp_path / "out"), "--fmu-dir", str(fmu_dir))
+    assert code == 0, err
+    assert "is not iterated" in err and "one-step delay on x.y -> ctrl.y" in err
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert any("one-step delay on x.y -> ctrl.y" in w for w in summary["warnings"])
+    r = read_results(tmp_path / "out" / "results.csv")
+    u, y = [0.5], [0.5]  # initialisation solves the loop: u = 1.5/3
+    for n in range(10):
+        setpoint = 3.0 if n >= 5 else 1.5
+        u.append(0.5 * (setpoint - y[-1]))
+        y.append(u[-1])
+        if n == 4:  # the event at t = 0.5 s refreshes ctrl (ours) with gain.y held
+            u[-1] = 0.5 * (3.0 - y[-1])
+    # initialisation iterates the loop to the tolerance 1e-12 (measured: 2.8e-14 off 0.5), later points exact
+    np.testing.assert_allclose(r["ctrl.u"], u, rtol=1e-12)
+    np.testing.assert_allclose(r["x.y"], y, rtol=1e-12)
+    np.testing.assert_allclose(r["ctrl.u"][5:], u[5:], rtol=1e-14)

@@ -70,6 +70,7 @@ class Description:
     can_handle_variable_step: bool = True
     can_get_set_state: bool = True
     fmi_major: int = 2
+    has_event_mode: bool = False
     sha256: str = "0" * 64
     path: Path = field(init=False)
 
@@ -108,7 +109,15 @@ class Block:
         output: Callable[[float, dict[str, Any], Any], dict[str, float]],
         advance: Callable[[float, float, dict[str, Any], Any], Any] | None = None,
         x0: Any = 0.0,
+        strict: bool = False,
     ):
+        #: as FMI 2 co-simulation (and FMI 3 Step Mode) allow: outside initialisation (and Event Mode) the
+        #: outputs are those of the last step, whatever was set since
+        self.strict = strict
+        self.mode = "instantiated"
+        self.event_mode = False  # FMI 3 eventModeUsed (set by :func:`run` from the bound component)
+        self.calls: list[str] = []  # the Event Mode and state calls, in order
+        self.cached: dict[str, float] = {}
         self.description = description
         self.name = description.name
         self.output = output
@@ -127,8 +136,13 @@ class Block:
     def read(self, vr: int) -> Any:
         var = self.by_vr[vr]
         if var.causality == "output":
+            if self.strict and self.mode not in ("initialization", "event"):
+                return self.cached[var.name]
             return self.output(self.t, self._inputs(), self.x)[var.name]
         return self.values[vr]
+
+    def _cache(self) -> None:
+        self.cached = self.output(self.t, self._inputs(), self.x)
 
     # ---- the instance interface the master uses ---------------------------------------------------------
     def instantiate(self) -> None:
@@ -136,8 +150,42 @@ class Block:
 
     def enter_initialization(self, start: float, stop: float | None, tolerance: float | None = None) -> None:
         self.t = start
+        self.mode = "initialization"
 
     def exit_initialization(self) -> None:
+        self._cache()
+        self.mode = "event" if self.event_mode else "step"
+
+    def enter_event_mode(self) -> None:
+        assert self.event_mode and self.mode == "step", (self.name, self.mode)
+        self.calls.append("enter_event_mode")
+        self.mode = "event"
+
+    def update_discrete_states(self) -> None:
+        assert self.mode == "event", (self.name, self.mode)
+        self.calls.append("update_discrete_states")
+
+    def enter_step_mode(self) -> None:
+        assert self.mode == "event", (self.name, self.mode)
+        self.calls.append("enter_step_mode")
+        self._cache()
+        self.mode = "step"
+
+    def leave_event_mode(self) -> None:
+        self.update_discrete_states()
+        self.enter_step_mode()
+
+    def get_state(self) -> Any:
+        self.calls.append("get_state")
+        return (self.x, self.t, dict(self.values), dict(self.cached), len(self.steps))
+
+    def set_state(self, state: Any) -> None:
+        self.calls.append("set_state")
+        self.x, self.t, values, cached, n = state
+        self.values, self.cached = dict(values), dict(cached)
+        del self.steps[n:]
+
+    def free_state(self, state: Any) -> None:
         pass
 
     def real_port(self, value_references: Sequence[int], setter: bool) -> _Port:
@@ -150,10 +198,12 @@ class Block:
         return self.read(var.value_reference)
 
     def do_step(self, t: float, h: float) -> None:
+        assert self.mode == "step", (self.name, self.mode)
         self.steps.append((t, h))
         if self.advance is not None:
             self.x = self.advance(t, h, self._inputs(), self.x)
         self.t = t + h
+        self._cache()
 
     def terminate_and_free(self) -> None:
         pass
@@ -170,7 +220,13 @@ def bound(tmp_path: Path, text: str, descriptions: dict[str, Description], **ove
 def run(system: BoundSystem, blocks: dict[str, Block], out: Path) -> RunResult:
     """A whole run of the master with ``blocks`` as the instances (results in ``out``)."""
     master = Run(system, RunOptions(out_dir=out, plot=False, progress=False, status_interval=None))
-    master.execution.make_instance = lambda component: blocks[component.name]
+
+    def make_instance(component: Any) -> Block:
+        block = blocks[component.name]
+        block.event_mode = component.event_mode
+        return block
+
+    master.execution.make_instance = make_instance
     return master.execute()
 
 

@@ -82,9 +82,18 @@ class Algorithm:
         self.tolerance = tolerance
         self.max_iterations = max_iterations
         self.loops = plan.loops
-        in_loops = {v.split(".", 1)[0] for loop in plan.loops for v in loop}
-        #: the nodes re-solved at every communication point (empty: nothing to do)
+        modes = plan.loop_modes or [("iterate", "")] * len(plan.loops)
+        solved = [loop for loop, (mode, _) in zip(plan.loops, modes, strict=True) if mode != "delay"]
+        in_loops = {v.split(".", 1)[0] for loop in solved for v in loop}
+        #: the nodes re-solved at every communication point (empty: nothing to do); a loop broken with a
+        #: one-step delay (:func:`biouuv.cosim.graph.classify_loops`) is not among them
         self.loop_nodes = [node for node in self.nodes if node.name in in_loops] if self.iterates_loops else []
+        #: loop nodes re-read in FMI 3 Event Mode, and those whose step is repeated from a saved state
+        self._event_nodes = [node for node in self.loop_nodes if getattr(node.instance, "event_mode", False)]
+        self._restep = frozenset(name for name in plan.restep if name in in_loops)
+        for node in self.loop_nodes:
+            if node.name in self._restep:
+                node.instance = Restepping(node.instance)
 
     def step(self, n: int, t: float, values: list[float]) -> str | None:
         """Take base step ``n`` from ``t`` to ``t + h``: set inputs, step, read outputs. Returns the first
@@ -96,9 +105,61 @@ class Algorithm:
         """Consistent values where every FMU may have changed (initialisation); returns the passes taken."""
         return propagate(self.nodes, values, self.tolerance, self.max_iterations, self.loops)
 
-    def solve_loops(self, values: list[float]) -> None:
-        """Re-solve the real algebraic loops after a step (called only when :attr:`loop_nodes` is not empty)."""
-        propagate(self.loop_nodes, values, self.tolerance, self.max_iterations, self.loops)
+    def solve_loops(self, values: list[float], t: float | None = None) -> str | None:
+        """Re-solve the real algebraic loops after the step that reached ``t`` (called only when
+        :attr:`loop_nodes` is not empty): FMI 3 FMUs with Event Mode are re-read in Event Mode, FMUs that may
+        not be re-read but can save their state repeat their step to ``t``. Returns a termination request
+        an FMU made on leaving Event Mode, if any."""
+        events = self._event_nodes
+        for node in events:
+            node.instance.enter_event_mode()
+        propagate(self.loop_nodes, values, self.tolerance, self.max_iterations, self.loops, self._restep, t)
+        request = None
+        for node in events:
+            request = node.instance.leave_event_mode() or request
+            node.get_outputs(values)
+        return request
+
+
+class Restepping:
+    """An instance whose step can be repeated: the state before each step is saved (``fmi2GetFMUstate`` /
+    ``fmi3GetFMUState``); :meth:`rewind` restores it and :meth:`redo` takes the same step again with the
+    inputs set in between — how a loop through an FMU that may not be re-read after a set is solved
+    (:func:`biouuv.cosim.graph.classify_loops`)."""
+
+    def __init__(self, inner: Any):
+        self.inner = inner
+        self._state: Any = None
+        self._last: tuple[float, float] | None = None
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
+    def do_step(self, t: float, h: float) -> str | None:
+        inner = self.inner
+        if self._state is not None:
+            inner.free_state(self._state)
+            self._state = None
+        self._state = inner.get_state()
+        self._last = (t, h)
+        return inner.do_step(t, h)
+
+    def rewind(self, t: float | None) -> bool:
+        """Restore the state saved before the last step if that step ended at ``t`` (a multi-rate FMU's step
+        may end later: then nothing) and say whether it did. The FMU state holds the inputs too (FMI 2.0
+        ``fmi2SetFMUstate``): set the new inputs after this, then :meth:`redo`."""
+        if self._last is None or self._state is None:
+            return False
+        start, h = self._last
+        if t is not None and abs(start + h - t) > 1e-9 * h:
+            return False
+        self.inner.set_state(self._state)
+        return True
+
+    def redo(self) -> None:
+        """Take the last step again (after :meth:`rewind` and the new inputs)."""
+        assert self._last is not None
+        self.inner.do_step(*self._last)
 
 
 #: class decorator: make an :class:`Algorithm` subclass available by its :attr:`~Algorithm.name`
@@ -122,14 +183,25 @@ def _largest_change(values: list[float], previous: list[float]) -> float:
 
 
 def propagate(
-    nodes: Sequence[Node], values: list[float], tolerance: float, max_iterations: int, loops: Sequence[Any]
+    nodes: Sequence[Node],
+    values: list[float],
+    tolerance: float,
+    max_iterations: int,
+    loops: Sequence[Any],
+    restep: frozenset[str] = frozenset(),
+    t: float | None = None,
 ) -> int:
     """Set-inputs/get-outputs passes until no value changes by more than ``tolerance`` (relative to
-    max(1, |value|)); returns the number of passes. Raises :class:`LoopNotConvergedError` naming the loops."""
+    max(1, |value|)); returns the number of passes. The nodes named in ``restep`` take their step to ``t``
+    again from the state saved before it, with the inputs of the pass (:class:`Restepping`). Raises
+    :class:`LoopNotConvergedError` naming the loops."""
     previous = list(values)
     for iteration in range(1, max_iterations + 1):
         for node in nodes:
+            again = node.name in restep and node.instance.rewind(t)
             node.set_inputs(values)
+            if again:
+                node.instance.redo()
             node.get_outputs(values)
         if iteration > 1 and _largest_change(values, previous) <= tolerance:
             return iteration
