@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import re
 import sys
+from collections.abc import Sequence
 from typing import Any
 
 INT_PATTERN = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
@@ -90,6 +91,21 @@ def check_integer_range(value: int, fmi_type: str) -> str | None:
     if not lo <= value <= hi:
         return f"{short(value)} is outside the range of {fmi_type} ({lo} to {hi})"
     return None
+
+
+def enumeration_problem(value: int, items: Sequence[tuple[str, int]]) -> str | None:
+    """What is wrong with ``value`` for an Enumeration variable whose type declares ``items`` — (name, value)
+    pairs, FMI 2.0 ``TypeDefinitions/SimpleType/Enumeration/Item``, FMI 3.0 ``EnumerationType/Item``: a
+    value must be one of the items' values — or None."""
+    if any(value == item for _, item in items):
+        return None
+    allowed = ", ".join(f"{item} ({name!r})" for name, item in items)
+    return f"{short(value)} is not one of the items its type declares: {allowed}"
+
+
+def enumeration_value(text: str, items: Sequence[tuple[str, int]]) -> int | None:
+    """The value of the item named ``text``, or None (an Enumeration value may be given by its item's name)."""
+    return next((value for name, value in items if name == text), None)
 
 
 def string_problem(value: str) -> str | None:

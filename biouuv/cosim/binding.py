@@ -33,7 +33,7 @@ from biouuv.cosim.graph import (
     resolve_variable,
     with_article,
 )
-from biouuv.scalars import check_integer_range, string_problem
+from biouuv.scalars import check_integer_range, enumeration_problem, enumeration_value, string_problem
 from biouuv.scenario import (
     CheckSpec,
     ComponentSpec,
@@ -344,16 +344,22 @@ def _is_hex(text: str) -> bool:
 
 
 def coerce_value(scenario: Scenario, var: VariableInfo, value: Any, line: int | None, key: str) -> Any:
-    """A scenario value as ``var``'s type (with unit conversion for {value, unit}), within min/max."""
+    """A scenario value as ``var``'s type (with unit conversion for {value, unit}), within min/max; an
+    integer within its type's range; an Enumeration value one of the items its type declares (given by
+    value, or by the item's name)."""
     if isinstance(value, dict):
         if isinstance(value["value"], list):
             raise scenario.error(f"{var.name} is a scalar; a list sets the elements of a vector 'name[i]'", line, key)
         value = _convert_unit(scenario, var, value, line, key)
     if isinstance(value, list):
         raise scenario.error(f"{var.name} is a scalar; a list sets the elements of a vector 'name[i]'", line, key)
+    if var.items and isinstance(value, str) and (named := enumeration_value(value, var.items)) is not None:
+        value = named  # an Enumeration value given by its item's name
     accepts = _ACCEPTS.get(var.type)
     if accepts is None or not accepts(value):
         what = " (a Binary value is hexadecimal text, e.g. '666f6f')" if var.type == "Binary" else ""
+        if var.items:
+            what = f" (an Enumeration takes an item's value or name: {', '.join(f'{v} ({n!r})' for n, v in var.items)})"
         raise scenario.error(
             f"{var.name} is {var.fmi_type}; {value!r} ({type(value).__name__}) is not a valid value{what}", line, key
         )
@@ -361,6 +367,8 @@ def coerce_value(scenario: Scenario, var: VariableInfo, value: Any, line: int | 
         value = float(value)
     problem = check_integer_range(value, var.fmi_type) if var.type == "Integer" else None
     problem = string_problem(value) if var.type == "String" else problem
+    if var.items and problem is None:
+        problem = enumeration_problem(value, var.items)
     if problem is not None:
         raise scenario.error(f"{var.name} is {var.fmi_type}: {problem}", line, key)
     if var.type in ("Real", "Integer"):

@@ -460,3 +460,45 @@ def test_a_loop_through_an_fmu_that_cannot_save_its_state_carries_a_one_step_del
     np.testing.assert_allclose(r["ctrl.u"], u, rtol=1e-12)
     np.testing.assert_allclose(r["x.y"], y, rtol=1e-12)
     np.testing.assert_allclose(r["ctrl.u"][5:], u[5:], rtol=1e-14)
+
+
+# ---- Enumeration values are items of their type -------------------------------------------------------------
+@pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+def test_an_enumeration_value_must_be_an_item_of_its_type(thirdparty, tmp_path, capsys, version):
+    """``Enumeration_input`` has the type ``Option`` with items 1 ('Option 1') and 2 ('Option 2') (FMI 2
+    ``SimpleType/Enumeration``, FMI 3 ``EnumerationType``): a start value, a ``--set`` or an event value
+    outside them is refused before the run (exit 2) naming the variable, the value and the items; an item's
+    name stands for its value."""
+    fmu = thirdparty / f"reference-fmus-fmi{version}" / "Feedthrough.fmu"
+    items = "1 ('Option 1'), 2 ('Option 2')"
+
+    def scenario(start: object, event: object) -> Path:
+        text = {
+            "name": "enum_items",
+            "experiment": {"stop": 0.5, "step": 0.1},
+            "components": {"a": {"fmu": str(fmu), "start": {"Enumeration_input": start}}},
+            "record": ["a.Enumeration_output"],
+            "events": [{"time": 0.25, "set": {"a.Enumeration_input": event}}],
+        }
+        path = tmp_path / "enum.yaml"
+        path.write_text(json.dumps(text, indent=1))
+        return path
+
+    code, _, err = _run(capsys, str(scenario(3, 1)), "--out", str(tmp_path / "o1"))
+    assert code == 2
+    assert "components.a.start.Enumeration_input" in err and "enum.yaml:" in err
+    assert f"Enumeration_input is Enumeration: 3 is not one of the items its type declares: {items}" in err
+    code, _, err = _run(capsys, str(scenario(1, 0)), "--out", str(tmp_path / "o2"))
+    assert code == 2
+    assert "events[0].set.a.Enumeration_input" in err and f"0 is not one of the items its type declares: {items}" in err
+    code, _, err = _run(capsys, str(scenario(1, 2)), "--out", str(tmp_path / "o3"), "--set", "a.Enumeration_input=7")
+    assert code == 2
+    assert "--set" in err and "7 is not one of the items" in err
+    code, _, err = _run(capsys, str(scenario(1, "Option 3")), "--out", str(tmp_path / "o4"))
+    assert code == 2
+    assert "'Option 3' (str) is not a valid value (an Enumeration takes an item's value or name" in err
+    code, _, err = _run(capsys, str(scenario("Option 2", 1)), "--out", str(tmp_path / "o5"))
+    assert code == 0, err
+    r = read_results(tmp_path / "o5" / "results.csv")
+    assert list(r["a.Enumeration_output"][:3]) == [2.0, 2.0, 2.0]
+    assert r["a.Enumeration_output"][-1] == 1.0

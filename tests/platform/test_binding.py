@@ -108,3 +108,24 @@ def test_retrying_a_discarded_step_needs_fmu_state(tmp_path):
     text = SCENARIO.replace("sensor: {fmu: X,", "sensor: {fmu: X, retry_on_discard: 2,")
     with pytest.raises(ScenarioError, match="cannot get and set its FMU state"):
         bound(tmp_path, text, descriptions)
+
+
+def test_an_enumeration_value_is_one_of_its_items(tmp_path):
+    """An Enumeration parameter of type items 1 ('low'), 5 ('high'): 5 and 'low' bind (the name to its value),
+    3 is refused naming the variable, the value and the allowed items, at the scenario's line."""
+    import dataclasses
+
+    level = dataclasses.replace(
+        variable("level", "parameter", 1, type="Integer", start=1),
+        fmi_type="Enumeration",
+        items=(("low", 1), ("high", 5)),
+    )
+    descriptions = {"e": Description.of("e", level)}
+    head = "name: e\nexperiment: {stop: 1.0, step: 0.1}\ncomponents:\n  e:\n    fmu: X\n"
+    assert bound(tmp_path, head + "    parameters: {level: 5}\n", descriptions).components["e"].values == {"level": 5}
+    assert bound(tmp_path, head + "    parameters: {level: low}\n", descriptions).components["e"].values == {"level": 1}
+    with pytest.raises(ScenarioError) as caught:
+        bound(tmp_path, head + "    parameters: {level: 3}\n", descriptions)
+    text = str(caught.value)
+    assert "level is Enumeration: 3 is not one of the items its type declares: 1 ('low'), 5 ('high')" in text
+    assert "synthetic.yaml:6" in text and "components.e.parameters.level" in text
