@@ -9,8 +9,10 @@ Definitions used throughout the master:
   B feeds A, but no output depends on the input that closes the cycle) are *false* loops and need no
   iteration.
 - The **stepping order** (Gauss-Seidel) is a topological order of the FMU-level feedthrough graph
-  (A → B when an output of A feeds an input of B that some output of B depends on), ties broken by the
-  order of the scenario's ``components``; cycles are broken at the first FMU of the cycle in that order.
+  (A → B when an output of A feeds an input of B that some output of B depends on) that never depends on
+  the order of the scenario's ``components``: ties by name (an FMU fed by another free FMU's state output
+  after it), a cycle broken where the variable-level dependencies say no chain runs through
+  (:func:`stepping_order`).
 
 The **plan** (:func:`make_plan`) is this graph read by one coupling algorithm: the algorithm class
 (:mod:`biouuv.cosim.algorithms`) chooses the order and says how each connection is sampled and which carry a
@@ -81,9 +83,14 @@ class Plan:
             k = self.steps.get(name, 1)
             rate = f"every {k} base steps ({k * base_step:g} s)" if k > 1 else f"every step ({base_step:g} s)"
             lines.append(f"  {i}. {name}  — {rate}")
-        if self.cycles_broken:
-            for cycle in self.cycles_broken:
-                lines.append(f"  FMU-level cycle {' -> '.join(cycle)} broken at {cycle[0]} (not an algebraic loop)")
+        looped = [{v.split(".", 1)[0] for v in loop} for loop in self.loops]
+        for cycle in self.cycles_broken:
+            what = (
+                "a real algebraic loop, below"
+                if any(set(cycle) <= names for names in looped)
+                else "not an algebraic loop"
+            )
+            lines.append(f"  FMU-level cycle {' -> '.join(cycle)} broken at {cycle[0]} ({what})")
         lines.append("connections:")
         for conn in self.connections:
             text = str(conn)

@@ -36,22 +36,24 @@ def _strict_gain(name: str, k: float, **options) -> tuple[Description, Block]:
 EVENT_CHAIN = f"""\
 name: event_chain
 experiment: {{stop: 1.0, step: {H}}}
-components: {{plant: {{fmu: X}}, g: {{fmu: X}}}}
-connections: [g.y -> plant.u]
+components: {{g: {{fmu: X}}, body: {{fmu: X}}}}
+connections: [g.y -> body.u]
 events: [{{time: 0.5, set: {{g.u: 1.0}}}}]
 """
 
 
 @pytest.mark.parametrize("event_mode", [True, False], ids=["with-event-mode", "without"])
 def test_an_fmi3_fmu_with_event_mode_is_refreshed_at_an_event_in_event_mode(tmp_path, event_mode):
-    """plant.x' = g.y = 2·g.u, with g.u set from 0 to 1 at t = 0.5 s (the plant listed first, so it steps
-    first). Refreshed in Event Mode, g.y = 2 from t = 0.5 s: plant.x(1) = 2 · 0.5 = 1 exactly (Euler is exact
-    for a constant rate). Without Event Mode g's Step Mode outputs change only through its next step, so the
-    plant steps from 0.5 s with g.y = 0: plant.x(1) = 2 · 0.4 = 0.8 — and ``--plan`` says which."""
+    """body.x' = g.y = 2·g.u, with g.u set from 0 to 1 at t = 0.5 s (body steps first: no feedthrough edge
+    orders the two, and it comes first by name). Refreshed in Event Mode, g.y = 2 from t = 0.5 s:
+    body.x(1) = 2 · 0.5 = 1 exactly (Euler is exact for a constant rate). Without Event Mode g's Step Mode
+    outputs change only through its next step, so body steps from 0.5 s with g.y = 0:
+    body.x(1) = 2 · 0.4 = 0.8 — and ``--plan`` says which."""
     g = _strict_gain("g", 2.0, fmi_major=3, has_event_mode=event_mode)
-    parts = {"plant": integrator("plant"), "g": g}
+    parts = {"body": integrator("body"), "g": g}
     system = bound(tmp_path, EVENT_CHAIN, {n: d for n, (d, _) in parts.items()})
     blocks = {n: b for n, (_, b) in parts.items()}
+    assert system.plan.order == ["body", "g"]
     result = run(system, blocks, tmp_path / "out")
     assert result.status == "ok", result.summary.get("error")
     r = read_results(tmp_path / "out" / "results.csv")
@@ -60,7 +62,7 @@ def test_an_fmi3_fmu_with_event_mode_is_refreshed_at_an_event_in_event_mode(tmp_
         assert system.components["g"].event_mode
         assert "g: outputs re-read at once — an FMI 3 FMU with Event Mode (hasEventMode)" in plan
         assert r["g.y"][5] == 2.0 and r["g.y"][4] == 0.0
-        assert r["plant.y"][-1] == pytest.approx(1.0, rel=1e-12)
+        assert r["body.y"][-1] == pytest.approx(1.0, rel=1e-12)
         # after initialisation, then at the event: enter, update, back to Step Mode
         after_init = ["update_discrete_states", "enter_step_mode"]
         at_event = ["enter_event_mode", "update_discrete_states", "enter_step_mode"]
@@ -69,16 +71,16 @@ def test_an_fmi3_fmu_with_event_mode_is_refreshed_at_an_event_in_event_mode(tmp_
         assert not system.components["g"].event_mode
         assert "g: sees the change through its next step — an FMI 3 FMU without Event Mode" in plan
         assert r["g.y"][5] == 0.0 and r["g.y"][6] == 2.0
-        assert r["plant.y"][-1] == pytest.approx(0.8, rel=1e-12)
+        assert r["body.y"][-1] == pytest.approx(0.8, rel=1e-12)
         assert blocks["g"].calls == []
 
 
 def test_event_mode_is_used_only_where_the_scenario_needs_it(tmp_path):
     """No event and no loop reaches g: it is instantiated without eventModeUsed, and ``--plan`` says so."""
     g = _strict_gain("g", 2.0, fmi_major=3, has_event_mode=True)
-    parts = {"plant": integrator("plant"), "g": g}
-    text = EVENT_CHAIN.replace("events: [{time: 0.5, set: {g.u: 1.0}}]", "events: [{time: 0.5, set: {plant.u: 1.0}}]")
-    text = text.replace("connections: [g.y -> plant.u]", "connections: []")
+    parts = {"body": integrator("body"), "g": g}
+    text = EVENT_CHAIN.replace("events: [{time: 0.5, set: {g.u: 1.0}}]", "events: [{time: 0.5, set: {body.u: 1.0}}]")
+    text = text.replace("connections: [g.y -> body.u]", "connections: []")
     system = bound(tmp_path, text, {n: d for n, (d, _) in parts.items()})
     assert not system.components["g"].event_mode
     assert "not needed by this scenario, so not used" in system.plan.describe(H)
