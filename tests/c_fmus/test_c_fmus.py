@@ -41,7 +41,9 @@ from fmpy.fmi2 import (
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-FMUS = ["FirstOrderLag", "FirstOrderLag3", "Crasher", "PositionPid"]  # PositionPid: tests/interop
+#: PositionPid: tests/interop/test_interop_third_party.py; HeldGain3: tests/interop/test_event_mode_fmu.py
+FMUS = ["FirstOrderLag", "FirstOrderLag3", "Crasher", "PositionPid", "HeldGain3"]
+FMI3 = ("FirstOrderLag3", "HeldGain3")
 LAG_PARAMS = {"T": 0.05, "K": 1.5, "y0": 0.5}
 
 
@@ -175,7 +177,7 @@ def test_build_layout_and_exports(c_fmus: dict[str, Path]) -> None:
     assert sorted(c_fmus) == sorted(FMUS)
     headers = Path(fmpy.__file__).parent / "c-code"
     for name, fmu in c_fmus.items():
-        fmi3 = name == "FirstOrderLag3"
+        fmi3 = name in FMI3
         so = f"binaries/{'x86_64-linux' if fmi3 else 'linux64'}/{name}.so"
         with zipfile.ZipFile(fmu) as zf:
             assert sorted(zf.namelist()) == sorted(["modelDescription.xml", so])
@@ -552,3 +554,51 @@ def test_crasher_hang_blocks_child(c_fmus: dict[str, Path], tmp_path: Path) -> N
             if stream:
                 stream.close()
     assert proc.returncode == -signal.SIGKILL
+
+
+# ---- HeldGain3 ---------------------------------------------------------------------------------------
+
+
+def test_held_gain3_holds_its_output_in_step_mode_and_recomputes_it_in_event_mode(
+    c_fmus: dict[str, Path], tmp_path: Path
+) -> None:
+    """y = K·u: in Initialization and Event Mode at once; in Step Mode the value of the last step (or of
+    leaving Event Mode) whatever was set since, as FMI 3.0 co-simulation allows. Its FMU state holds it."""
+    from fmpy import extract, read_model_description
+
+    md = read_model_description(str(c_fmus["HeldGain3"]))
+    slave = FMU3Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(c_fmus["HeldGain3"]), unzipdir=str(tmp_path / "held")),
+        modelIdentifier="HeldGain3",
+        instanceName="held",
+    )
+    slave.instantiate(eventModeUsed=True)
+    try:
+        slave.enterInitializationMode(startTime=0.0)
+        slave.setFloat64([3], [2.0])  # K
+        slave.setFloat64([1], [1.5])
+        assert slave.getFloat64([2]) == [3.0]  # initialisation: recomputed
+        slave.exitInitializationMode()  # eventModeUsed: now in Event Mode
+        slave.setFloat64([1], [2.0])
+        assert slave.getFloat64([2]) == [4.0]
+        assert slave.updateDiscreteStates()[0] is False
+        slave.enterStepMode()
+        slave.setFloat64([1], [5.0])
+        assert slave.getFloat64([2]) == [4.0]  # Step Mode: held
+        state = slave.getFMUState()
+        slave.doStep(0.0, 0.1)
+        assert slave.getFloat64([2]) == [10.0]  # u = 5 held over the step
+        slave.setFMUState(state)
+        assert slave.getFloat64([2]) == [4.0]
+        slave.freeFMUState(state)
+        slave.enterEventMode()
+        slave.setFloat64([1], [-1.0])
+        assert slave.getFloat64([2]) == [-2.0]
+        slave.updateDiscreteStates()
+        slave.enterStepMode()
+        slave.setFloat64([1], [7.0])
+        assert slave.getFloat64([2]) == [-2.0]
+    finally:
+        slave.terminate()
+        slave.freeInstance()
