@@ -1,7 +1,7 @@
 /*
  * fmu_common.h -- the part of the hand-written test FMUs that FMI 2.0 and FMI 3.0 share.
  *
- * Not included by a model directly: fmi2_common.h (FMI 2.0) and FirstOrderLag3.c (FMI 3.0) include it
+ * Not included by a model directly: fmi2_common.h (FMI 2.0) and fmi3_common.h (FMI 3.0) include it
  * after they have defined
  *
  *   from the model
