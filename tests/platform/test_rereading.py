@@ -152,3 +152,22 @@ def test_a_loop_through_an_fmi3_fmu_with_event_mode_is_iterated_in_event_mode(tm
     np.testing.assert_allclose(r["a.y"][on], 4 / 3, rtol=1e-10)
     np.testing.assert_allclose(r["b.y"][on], 2 / 3, rtol=1e-10)
     assert b.calls.count("enter_event_mode") == 10 and b.calls.count("enter_step_mode") == 11
+
+
+def test_a_multi_rate_fmu_repeats_its_step_only_where_its_step_ends(tmp_path):
+    """b (restep, step 0.2 s) in the loop with a (every 0.1 s): at 0.5 s b is between its communication
+    points, its output held (0 from 0.4 s), so a.y = 0.5·0 + 1 = 1; at 0.6 s b's step from 0.4 s is taken
+    again with the loop's inputs until the fixed point 4/3, 2/3, which holds from then on."""
+    a_desc = Description.of("a", variable("u", "input", 1, start=0.0), variable("y", "output", 2, depends=("u",)))
+    a = Block(a_desc, lambda t, u, x: {"y": 0.5 * u["u"] + (1.0 if t >= 0.5 - 1e-12 else 0.0)})
+    b_desc, b = _strict_gain("b", 0.5, can_get_set_state=True)
+    text = LOOP.replace("b: {fmu: X}", "b: {fmu: X, step: 0.2}")
+    system = bound(tmp_path, text, {"a": a_desc, "b": b_desc})
+    result = run(system, {"a": a, "b": b}, tmp_path / "out")
+    assert result.status == "ok", result.summary.get("error")
+    r = read_results(tmp_path / "out" / "results.csv")
+    np.testing.assert_array_equal(r["a.y"][:5], 0.0)
+    assert r["a.y"][5] == 1.0 and r["b.y"][5] == 0.0
+    np.testing.assert_allclose(r["a.y"][6:], 4 / 3, rtol=1e-10)
+    np.testing.assert_allclose(r["b.y"][6:], 2 / 3, rtol=1e-10)
+    assert [t for t, _ in b.steps] == pytest.approx([0.0, 0.2, 0.4, 0.6, 0.8])

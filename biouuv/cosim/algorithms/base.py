@@ -198,10 +198,13 @@ def propagate(
     previous = list(values)
     for iteration in range(1, max_iterations + 1):
         for node in nodes:
-            again = node.name in restep and node.instance.rewind(t)
-            node.set_inputs(values)
-            if again:
+            if node.name in restep:
+                if not node.instance.rewind(t):
+                    continue  # a multi-rate FMU between its communication points: its outputs are held
+                node.set_inputs(values)
                 node.instance.redo()
+            else:
+                node.set_inputs(values)
             node.get_outputs(values)
         if iteration > 1 and _largest_change(values, previous) <= tolerance:
             return iteration
