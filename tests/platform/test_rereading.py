@@ -171,3 +171,62 @@ def test_a_multi_rate_fmu_repeats_its_step_only_where_its_step_ends(tmp_path):
     np.testing.assert_allclose(r["a.y"][6:], 4 / 3, rtol=1e-10)
     np.testing.assert_allclose(r["b.y"][6:], 2 / 3, rtol=1e-10)
     assert [t for t, _ in b.steps] == pytest.approx([0.0, 0.2, 0.4, 0.6, 0.8])
+
+
+class _Fmi3Stub:
+    """The fmpy FMU3Slave calls FmuInstance makes around a step, recorded; doStep reports an event."""
+
+    def __init__(self, updates: list[tuple[bool, bool]]):
+        self.calls: list[str] = []
+        self.updates = list(updates)  # (discreteStatesNeedUpdate, terminateSimulation) per call
+
+    def doStep(self, t, h):  # fmpy FMU3Slave names
+        self.calls.append("doStep")
+        return True, False, False, t + h  # eventHandlingNeeded, terminate, earlyReturn, lastSuccessfulTime
+
+    def enterEventMode(self):
+        self.calls.append("enterEventMode")
+
+    def updateDiscreteStates(self):
+        self.calls.append("updateDiscreteStates")
+        need, terminate = self.updates.pop(0)
+        return need, terminate, False, False, False, 0.0
+
+    def enterStepMode(self):
+        self.calls.append("enterStepMode")
+
+
+def _stub_instance(updates: list[tuple[bool, bool]], event_mode: bool):
+    from types import SimpleNamespace
+
+    from biouuv.cosim.fmu import FmuInstance
+
+    inst = object.__new__(FmuInstance)
+    inst.description = SimpleNamespace(fmi_major=3, has_event_mode=True)
+    inst.name, inst.log, inst.log_total, inst.time = "x", [], 0, None
+    inst.dead = inst.fatal = False
+    inst.event_mode = event_mode
+    inst._raw_do_step = None
+    inst.fmu = _Fmi3Stub(updates)
+    return inst
+
+
+def test_a_step_that_needs_event_handling_is_followed_by_the_event_iteration():
+    """fmi3DoStep with eventHandlingNeeded (eventModeUsed): fmi3EnterEventMode, fmi3UpdateDiscreteStates
+    until discreteStatesNeedUpdate is false, fmi3EnterStepMode; a terminateSimulation there is the step's
+    termination request. Without eventModeUsed the flag is ignored (the FMU handles its events itself)."""
+    inst = _stub_instance([(True, False), (False, False)], event_mode=True)
+    assert inst.do_step(0.0, 0.1) is None and inst.time == pytest.approx(0.1)
+    assert inst.fmu.calls == [
+        "doStep",
+        "enterEventMode",
+        "updateDiscreteStates",
+        "updateDiscreteStates",
+        "enterStepMode",
+    ]
+    inst = _stub_instance([(False, True)], event_mode=True)
+    request = inst.do_step(0.0, 0.1)
+    assert "asked to end the simulation: fmi3UpdateDiscreteStates returned terminateSimulation = true" in request
+    assert inst.fmu.calls[-1] == "enterStepMode"
+    inst = _stub_instance([], event_mode=False)
+    assert inst.do_step(0.0, 0.1) is None and inst.fmu.calls == ["doStep"]
