@@ -81,12 +81,13 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [27.15065, 27.42352]
+    mean_between: [26.95964, 27.61454]
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
-      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.005 relative. Measured
-      -2.3e-03: tracking error of the -25 % model behind the filter (max 2.3e-3 rad);
-      rms h_t and h_x at the trailing edge +7.6e-3 and +4.3e-2 of the reference's.
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.012 relative: |mean| + 4 sd
+      of T/closed form - 1 over sensor seeds 1-8 (mean -3.18e-03, sd 1.98e-03; `biouuv sweep
+      scenarios/vcuuv_kalman_model_minus25.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the -25 % model behind the filter
+      gives the thrust. Seed 1 (this run): -4.40e-03.
 plots:
   - title: Caudal joint angle - true, measured (quantised, noisy), estimated
     signals: ['plant.q[4]', 'sensor.q[4]', 'kf.q[4]']

@@ -81,12 +81,13 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [27.01422, 27.55996]
+    mean_between: [26.87778, 27.69640]
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
-      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.01 relative. Measured
-      -4.7e-03: tracking error of the +25 % model behind the filter (max 1.4e-3 rad);
-      rms h_t and h_x at the trailing edge -6.7e-3 and -2.6e-2 of the reference's.
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.015 relative: |mean| + 4 sd
+      of T/closed form - 1 over sensor seeds 1-8 (mean -5.82e-03, sd 2.07e-03; `biouuv sweep
+      scenarios/vcuuv_kalman_model_plus25.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the +25 % model behind the filter
+      gives the thrust. Seed 1 (this run): -6.91e-03.
 plots:
   - title: Caudal joint angle - true, measured (quantised, noisy), estimated
     signals: ['plant.q[4]', 'sensor.q[4]', 'kf.q[4]']

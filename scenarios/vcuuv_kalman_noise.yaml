@@ -79,12 +79,13 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [27.2598, 27.31438]
+    mean_between: [27.03059, 27.54359]
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
-      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.001 relative. Measured
-      -4.9e-04: tracking error with the filtered noise (max 6.5e-4 rad);
-      rms h_t and h_x at the trailing edge -3.1e-5 and +1.9e-4 of the reference's.
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0094 relative: |mean| + 4 sd
+      of T/closed form - 1 over sensor seeds 1-8 (mean -1.30e-03, sd 2.02e-03; `biouuv sweep
+      scenarios/vcuuv_kalman_noise.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the filtered noise
+      gives the thrust. Seed 1 (this run): -2.41e-03.
 plots:
   - title: Caudal joint angle - true, measured (quantised, noisy), estimated
     signals: ['plant.q[4]', 'sensor.q[4]', 'kf.q[4]']

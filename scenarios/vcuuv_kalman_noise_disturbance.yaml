@@ -83,12 +83,13 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [27.20523, 27.36895]
+    mean_between: [26.98693, 27.58725]
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
-      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.003 relative. Measured
-      -1.2e-03: tracking error with filtered noise and the disturbance (max 2.0e-3 rad);
-      rms h_t and h_x at the trailing edge -1.7e-3 and -7.1e-3 of the reference's.
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.011 relative: |mean| + 4 sd
+      of T/closed form - 1 over sensor seeds 1-8 (mean -2.22e-03, sd 1.98e-03; `biouuv sweep
+      scenarios/vcuuv_kalman_noise_disturbance.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the filtered noise and the disturbance
+      gives the thrust. Seed 1 (this run): -3.25e-03.
   - name: load_estimate_caudal
     signal: kf.tau_dist[4]
     reference: dist.tau_ext[4]

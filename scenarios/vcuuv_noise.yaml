@@ -70,12 +70,13 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [27.23251, 27.34166]
+    mean_between: [27.18886, 27.38532]
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
-      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.002 relative. Measured
-      +8.0e-04: tracking error from the sensor noise (max 5.1e-4 rad);
-      rms h_t and h_x at the trailing edge +5.3e-4 and +6.7e-4 of the reference's.
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0036 relative: |mean| + 4 sd
+      of T/closed form - 1 over sensor seeds 1-8 (mean +7.50e-04, sd 7.02e-04; `biouuv sweep
+      scenarios/vcuuv_noise.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the sensor noise
+      gives the thrust. Seed 1 (this run): +3.08e-04.
 plots:
   - title: Joint torques
     signals:

@@ -71,12 +71,13 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [27.20523, 27.36895]
+    mean_between: [27.18067, 27.39351]
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
-      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.003 relative. Measured
-      +1.1e-03: tracking error from noise and disturbance (max 6.8e-3 rad);
-      rms h_t and h_x at the trailing edge +7.3e-4 and +6.9e-4 of the reference's.
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0039 relative: |mean| + 4 sd
+      of T/closed form - 1 over sensor seeds 1-8 (mean +1.04e-03, sd 6.95e-04; `biouuv sweep
+      scenarios/vcuuv_noise_disturbance.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the sensor noise and the disturbance
+      gives the thrust. Seed 1 (this run): +6.34e-04.
 plots:
   - title: Joint torques
     signals:

@@ -100,9 +100,10 @@ def test_cli_prints_the_table_and_bands(capsys):
 
 # ---- the scenario checks compare with the closed form ----------------------------------------------
 CLOSED_FORM_SIGNALS = {"hydro.mean_thrust": "thrust", "hydro.efficiency": "efficiency"}
-#: widest band a closed-form check may have (relative half-width): the ±25 % model-error runs, whose tracking
-#: error lowers the thrust by up to 4.7e-3 (measured, README "VCUUV tail"), are the loosest
-WIDEST = 1e-2
+#: widest band a closed-form check may have (relative half-width): the +25 % model error behind the Kalman
+#: filter, whose band is |mean| + 4 sd of the deviation over sensor seeds 1-8 (mean -5.8e-3, sd 2.1e-3:
+#: 1.5e-2; README "VCUUV tail"), is the loosest
+WIDEST = 1.5e-2
 
 
 def _speed_at(scenario, time: float) -> float:
@@ -146,5 +147,6 @@ def test_every_towing_tank_thrust_check_is_centred_on_the_closed_form():
             lo, hi = check.limit
             centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo) / expected
             assert centre == pytest.approx(expected, rel=2e-7), f"{name}.{check.name}: band not centred"
-            assert 0.0 < half <= WIDEST, f"{name}.{check.name}: ±{half:.1e} is not a check"
+            # limits are written with 5 decimals
+            assert 0.0 < half <= WIDEST * (1 + 1e-5), f"{name}.{check.name}: ±{half:.1e} is not a check"
             assert "closed form" in check.description, f"{name}.{check.name}: say what the band is"
