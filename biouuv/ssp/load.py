@@ -822,17 +822,6 @@ def _inside(root: Path, reference: str, where: str, what: str) -> Path:
     return path
 
 
-def _sanitise(name: str, taken: set[str]) -> str:
-    base = re.sub(r"[^A-Za-z0-9_]", "_", name) or "c"
-    if base[0].isdigit():
-        base = f"c_{base}"
-    candidate, n = base, 1
-    while candidate in taken:
-        n += 1
-        candidate = f"{base}_{n}"
-    return candidate
-
-
 #: SSV value types biouuv reads → how the text becomes a value (None: not a valid value)
 _SSV_VALUES = {
     "Real": lambda text: v if math.isfinite(v := float(text)) else None,
