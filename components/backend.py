@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 _NUMBER = (float, int, np.floating, np.integer, bool, np.bool_)
+_ADD = np.add.reduce  # ndarray.sum without its Python wrapper (the same reduction)
 
 
 class _Symbolic:
@@ -233,9 +234,9 @@ def _ordered_sum(products: np.ndarray, out_shape: tuple[int, ...]) -> Any:
     m = flat.shape[1]
     if m == 1:
         flat = np.concatenate((flat, np.zeros((k, 1), dtype=flat.dtype)), axis=1)
-        out = flat.sum(axis=0)
+        out = _ADD(flat, axis=0)
         return out[0] if not out_shape else out[:1].reshape(out_shape)
-    out = flat.sum(axis=0)
+    out = _ADD(flat, axis=0)
     return out if len(out_shape) == 1 else out.reshape(out_shape)
 
 
@@ -262,11 +263,11 @@ def dot(a: Any, b: Any) -> Any:
     an, bn = a.ndim, b.ndim
     if an == 1 and bn == 2:  # the common cases first, summed directly (numpy's 2-D axis-0 sum runs in order)
         if b.shape[1] > 1:
-            return np.multiply(a[:, None], b, order="C").sum(axis=0)
+            return _ADD(np.multiply(a[:, None], b, order="C"), axis=0)
         return _ordered_sum(np.multiply(a[:, None], b, order="C"), b.shape[1:])
     if an == 2 and bn == 1:
         if a.shape[0] > 1:
-            return np.multiply(a.T, b[:, None], order="C").sum(axis=0)
+            return _ADD(np.multiply(a.T, b[:, None], order="C"), axis=0)
         return _ordered_sum(np.multiply(a.T, b[:, None], order="C"), a.shape[:1])
     if an == 1:  # both vectors, a scalar: ((a₀b₀ + a₁b₁) + a₂b₂) + …
         if a.dtype != object and b.dtype != object:
