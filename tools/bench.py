@@ -16,6 +16,11 @@ asserted anywhere.
    ``simulate_ssp`` vs our master on the same FMUs and step.
 4. ``scaling`` — cost per step of chains of 1 … 50 FMUs (pass-through), per FMU.
 5. ``memory`` — peak RSS of a whole `biouuv run` process recording every output at 1 ms for 10 s vs 100 s.
+6. ``native`` — our master on chains of 4 and 6 native C FMUs (the FirstOrderLag fixtures of
+   ``tools/c_fmus``, FMI 2.0 and FMI 3.0) vs a raw ctypes loop making the same calls (fmi2SetReal,
+   fmi2DoStep, fmi2GetReal or their FMI 3 forms, through ctypes directly on the loaded shared library, not
+   through fmpy's API): µs per step and the ratio (issue 18's target: at most 1.3), with the master
+   recording only the first and last points, and again recording every output at every step.
 """
 
 from __future__ import annotations
@@ -331,6 +336,171 @@ def bench_memory(tmp: Path) -> list[dict]:
     return rows
 
 
+def native_chain_scenario(fmu: Path, n: int, steps: int, step: float = 1e-3, record_all: bool = False) -> str:
+    """N native FirstOrderLag FMUs in a chain, lag1.y -> lag2.u -> ...; each starts from y0 = 1 (so the
+    values are not all zero). Recorded: the last lag's output at the start and the end only, or every
+    output at every step (``record_all``)."""
+    comps = "\n".join(f"  lag{i}: {{fmu: {str(fmu)!r}, parameters: {{y0: 1.0}}}}" for i in range(1, n + 1))
+    conns = "\n".join(f"  - lag{i}.y -> lag{i + 1}.u" for i in range(1, n))
+    stop = steps * step
+    record = [f"lag{i}.y" for i in range(1, n + 1)] if record_all else [f"lag{n}.y"]
+    interval = "" if record_all else f", record_interval: {stop!r}"
+    return (
+        f"name: native_chain{n}\nexperiment: {{start: 0.0, stop: {stop!r}, step: {step!r}{interval}}}\n"
+        f"components:\n{comps}\nconnections:\n{conns}\nrecord: [{', '.join(record)}]\n"
+    )
+
+
+def run_raw_ctypes_loop(path: Path) -> tuple[float, int, float]:
+    """The master's Gauss-Seidel calls on a chain of native FMUs, written as a raw ctypes loop: the FMI
+    functions are looked up on the shared library with ``ctypes.CDLL`` and called directly with
+    preallocated arrays (fmpy only instantiates, initialises and frees). Every status is checked, as the
+    master does. Returns (loop seconds, steps, the last FMU's last output)."""
+    import ctypes
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+
+    from biouuv.cosim.engine import RunOptions, bind_scenario
+    from biouuv.cosim.fmu import binary_path
+    from biouuv.scenario import load_scenario
+
+    system = bind_scenario(load_scenario(path), RunOptions(plot=False, progress=False))
+    h, n_steps, start = system.experiment.step, system.experiment.n_steps, system.experiment.start
+    c_double, c_uint, c_size_t, c_void_p, c_bool = (
+        ctypes.c_double,
+        ctypes.c_uint,
+        ctypes.c_size_t,
+        ctypes.c_void_p,
+        ctypes.c_bool,
+    )
+    slaves, chain, previous_out = [], [], None
+    for name in system.plan.order:
+        desc = system.descriptions[name]
+        md = read_model_description(str(desc.path))
+        unzip = extract(str(desc.path))
+        kwargs = dict(guid=md.guid, unzipDirectory=unzip, modelIdentifier=desc.model_identifier, instanceName=name)
+        major = desc.fmi_major
+        slave = FMU2Slave(**kwargs) if major == 2 else FMU3Slave(**kwargs)
+        slave.instantiate()
+        for var_name, value in system.components[name].values.items():
+            var = desc.variables[var_name]
+            (slave.setReal if major == 2 else slave.setFloat64)([var.value_reference], [float(value)])
+        if major == 2:
+            slave.setupExperiment(startTime=start)
+            slave.enterInitializationMode()
+        else:
+            slave.enterInitializationMode(startTime=start)
+        slave.exitInitializationMode()
+        slaves.append(slave)
+        lib = ctypes.CDLL(str(binary_path(Path(unzip), major, desc.model_identifier)))
+        f = "fmi2" if major == 2 else "fmi3"
+        set_f = getattr(lib, f"{f}SetReal" if major == 2 else "fmi3SetFloat64")
+        get_f = getattr(lib, f"{f}GetReal" if major == 2 else "fmi3GetFloat64")
+        step_f = getattr(lib, f"{f}DoStep")
+        arrays = [c_void_p, ctypes.POINTER(c_uint), c_size_t, ctypes.POINTER(c_double)]
+        set_f.argtypes = get_f.argtypes = arrays if major == 2 else [*arrays, c_size_t]
+        bools = [ctypes.POINTER(c_bool)] * 3
+        step_f.argtypes = (
+            [c_void_p, c_double, c_double, ctypes.c_int]
+            if major == 2
+            else [c_void_p, c_double, c_double, c_bool, *bools, ctypes.POINTER(c_double)]
+        )
+        set_f.restype = get_f.restype = step_f.restype = ctypes.c_int
+        u = desc.variables["u"].value_reference
+        y = desc.variables["y"].value_reference
+        in_vr, out_vr = (c_uint * 1)(u), (c_uint * 1)(y)
+        in_val, out_val = (c_double * 1)(), (c_double * 1)()
+        if get_f(*([slave.component, out_vr, 1, out_val] + ([] if major == 2 else [1]))) > 1:
+            raise RuntimeError(f"{name}: the first get failed")
+        chain.append((major, slave.component, set_f, step_f, get_f, in_vr, in_val, out_vr, out_val, previous_out))
+        previous_out = out_val
+    event, terminate, early, last = c_bool(), c_bool(), c_bool(), c_double()
+    refs = (ctypes.byref(event), ctypes.byref(terminate), ctypes.byref(early), ctypes.byref(last))
+    t0 = time.perf_counter()
+    for n in range(n_steps):
+        t = start + n * h
+        for major, comp, set_f, step_f, get_f, in_vr, in_val, out_vr, out_val, source in chain:
+            if major == 2:
+                if source is not None:
+                    in_val[0] = source[0]
+                    if set_f(comp, in_vr, 1, in_val) > 1:
+                        raise RuntimeError("fmi2SetReal failed")
+                if step_f(comp, t, h, 1) > 1:
+                    raise RuntimeError("fmi2DoStep failed")
+                if get_f(comp, out_vr, 1, out_val) > 1:
+                    raise RuntimeError("fmi2GetReal failed")
+            else:
+                if source is not None:
+                    in_val[0] = source[0]
+                    if set_f(comp, in_vr, 1, in_val, 1) > 1:
+                        raise RuntimeError("fmi3SetFloat64 failed")
+                if step_f(comp, t, h, True, *refs) > 1 or terminate.value or early.value:
+                    raise RuntimeError("fmi3DoStep failed")
+                if get_f(comp, out_vr, 1, out_val, 1) > 1:
+                    raise RuntimeError("fmi3GetFloat64 failed")
+    elapsed = time.perf_counter() - t0
+    final = chain[-1][8][0]
+    for slave in slaves:
+        slave.terminate()
+        slave.freeInstance()
+    system.close()
+    return elapsed, n_steps, final
+
+
+def run_master_last(path: Path) -> tuple[float, int, float]:
+    """(stepping seconds, steps, the last recorded value of the last column) of one run of our master."""
+    from biouuv.cosim.engine import RunOptions, bind_scenario, run_bound
+    from biouuv.cosim.recorder import read_results
+    from biouuv.scenario import load_scenario
+
+    with tempfile.TemporaryDirectory() as out:
+        options = RunOptions(out_dir=Path(out), plot=False, progress=False)
+        result = run_bound(bind_scenario(load_scenario(path), options), options)
+        if result.status not in ("ok", "check_failed"):
+            raise RuntimeError(f"{path}: {result.summary['error']}")
+        columns = read_results(Path(out) / "results.csv")
+        last = float(list(columns.values())[-1][-1])
+        return result.summary["timing"]["step_s"], result.summary["steps"], last
+
+
+def bench_native(repeat: int, tmp: Path, steps: int = 20000) -> list[dict]:
+    """Section 6 (see the module docstring). The last FMU's final output of the master and of the raw loop
+    must agree exactly (the same calls on the same FMUs give the same numbers), else the row says so."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    from build_c_fmus import build_c_fmus
+
+    fixtures = build_c_fmus(tmp / "fixtures", ["FirstOrderLag", "FirstOrderLag3"])
+    rows = []
+    for name, fmi in (("FirstOrderLag", "FMI 2.0"), ("FirstOrderLag3", "FMI 3.0")):
+        for n in (4, 6):
+            for record_all in (False, True):
+                path = tmp / f"native_{name}_{n}_{int(record_all)}.yaml"
+                path.write_text(native_chain_scenario(fixtures[name], n, steps, record_all=record_all))
+                finals: dict[str, float] = {}
+
+                def ours(p: Path = path, finals: dict = finals) -> float:
+                    elapsed, done, finals["master"] = run_master_last(p)
+                    return elapsed / done
+
+                def raw(p: Path = path, finals: dict = finals) -> float:
+                    elapsed, done, finals["raw"] = run_raw_ctypes_loop(p)
+                    return elapsed / done
+
+                master, loop = median_pair(repeat, ours, raw)
+                rows.append(
+                    {
+                        "case": f"{n} C FMUs ({fmi}), {'every output recorded' if record_all else 'no recording'}",
+                        "master_us_per_step": master * 1e6,
+                        "raw_ctypes_us_per_step": loop * 1e6,
+                        "ratio": master / loop,
+                        "same_result": finals.get("master") == finals.get("raw"),
+                    }
+                )
+    return rows
+
+
 def table(title: str, rows: list[dict]) -> str:
     if not rows:
         return f"{title}: nothing measured\n"
@@ -347,7 +517,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--out", default=str(ROOT / "results" / "bench.json"))
-    parser.add_argument("--only", default="overhead,scenarios,peers,scaling,memory")
+    parser.add_argument("--only", default="overhead,scenarios,peers,scaling,memory,native")
     args = parser.parse_args(argv)
     sections = args.only.split(",")
     from biouuv.build import build
@@ -385,6 +555,9 @@ def main(argv: list[str] | None = None) -> int:
         if "memory" in sections:
             report["memory"] = bench_memory(tmp)
             print(table("5. memory: peak RSS of a whole run, every output recorded at 1 ms", report["memory"]))
+        if "native" in sections:
+            report["native"] = bench_native(args.repeat, tmp)
+            print(table("6. master vs a raw ctypes loop on chains of native C FMUs (1 ms)", report["native"]))
     report["wall_s"] = time.perf_counter() - t_start
     print(f"machine: {machine}; benchmark wall time {report['wall_s']:.0f} s")
     out = Path(args.out)

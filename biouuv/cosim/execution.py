@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
 from biouuv.cosim.failure import NonFiniteOutputError
-from biouuv.cosim.layout import AllFinite, Layout, Node, build_nodes, lay_out, nonfinite_output
+from biouuv.cosim.layout import AllFinite, Layout, Node, Values, build_nodes, lay_out, new_values, nonfinite_output
 from biouuv.cosim.observers import NEVER, Observer, Scheduled
 
 if TYPE_CHECKING:
@@ -36,7 +36,7 @@ class Execution:
         self.layout: Layout = lay_out(system)
         self.instances: dict[str, Any] = {}
         self.nodes: dict[str, Node] = {}
-        self.values: list[float] = []
+        self.values: Values = new_values([])
         self.algorithm: Algorithm | None = None
         self.observers: list[Observer] = []
         self.manipulators: list[Manipulator] = []
@@ -59,8 +59,8 @@ class Execution:
             inst = self.make_instance(comp)
             self.instances[name] = inst  # before instantiating: freed whatever happens next
             inst.instantiate()
-        self.values = list(self.layout.initial)
-        self.nodes = build_nodes(system, self.layout, self.instances)
+        self.values = new_values(self.layout.initial)
+        self.nodes = build_nodes(system, self.layout, self.instances, self.values)
         self.algorithm = ALGORITHMS[exp.algorithm](self.nodes, system.plan, exp.step, exp.tolerance, exp.max_iterations)
         for name, comp in system.components.items():
             inst = self.instances[name]

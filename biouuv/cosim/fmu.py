@@ -1,17 +1,20 @@
 """One FMU over fmpy: its description (variables, units, dependencies) and a running instance.
 
 Works for FMI 2.0 and FMI 3.0 co-simulation FMUs, ours or third-party. The stepping loop uses
-:class:`RealPort` objects — value-reference and value arrays allocated once — so a get or set of all of an
-FMU's connected reals costs one C call, with no per-step allocation or dictionary lookup.
+:class:`ValuePort` objects — value-reference and value arrays allocated once, one port per FMI type and
+direction — so a get or set of all of an FMU's connected variables of one type costs one C call, with no
+per-step allocation or dictionary lookup; the Float64 ports read and write the loop's buffer in place.
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import math
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -351,45 +354,91 @@ def _unit_base(unit: str | None, table: dict) -> tuple[tuple[int, ...], float, f
     return exps, factor, 0.0
 
 
-class RealPort:
-    """Preallocated ctypes arrays for one vectorised get or set of Real variables of one instance."""
+def coerce_value(var: VariableInfo, value: Any) -> Any:
+    """``value`` as the Python type the setter of ``var`` takes (a Binary value given as hexadecimal text)."""
+    if var.type == "Real":
+        return float(value)
+    if var.type == "Integer":
+        return int(value)
+    if var.type == "Boolean":
+        return bool(value)
+    if var.type == "Binary":
+        return bytes.fromhex(value) if isinstance(value, str) else bytes(value)
+    return str(value)
 
-    __slots__ = ("_function", "_values", "_vrs", "component", "count", "instance", "name")
 
-    def __init__(self, instance: FmuInstance, value_references: Sequence[int], setter: bool):
+def _c_type(fmi_major: int, fmi_type: str) -> Any:
+    """The ctypes type fmpy declares for the values of ``fmi_type`` in its getter and setter (FMI 2.0 §2.1.2:
+    Integer and Boolean are C ints; FMI 3.0 §2.2.1: fixed-width integers, a C bool)."""
+    suffix = ACCESSORS[fmi_major][fmi_type]
+    if fmi_major == 2:
+        from fmpy import fmi2
+
+        return getattr(fmi2, f"fmi2{suffix}")
+    from fmpy import fmi3
+
+    return getattr(fmi3, f"fmi3{suffix}")
+
+
+class ValuePort:
+    """Preallocated ctypes arrays for one vectorised get or set of variables of one FMI type (every type but
+    String, Binary and Clock) of one instance: all of them in one C call.
+
+    :meth:`bind` points a Float64 port's values at a slice of the loop's buffer (a ctypes array of doubles,
+    :func:`biouuv.cosim.layout.new_values`): the getter then writes the outputs straight into the loop's
+    slots and the setter reads the inputs from them, with no copy. :attr:`call` is the C call with its
+    arguments bound (no Python frame); :meth:`get`/:meth:`set` copy from and to Python lists."""
+
+    __slots__ = ("_function", "_values", "_vrs", "call", "component", "count", "fmi_type", "instance", "name")
+
+    def __init__(self, instance: FmuInstance, value_references: Sequence[int], setter: bool, fmi_type: str = ""):
         self.instance = instance
         self.count = len(value_references)
-        fmu = instance.fmu
-        if instance.description.fmi_major == 2:
-            from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+        major = instance.description.fmi_major
+        self.fmi_type = fmi_type or ("Real" if major == 2 else "Float64")
+        suffix = ACCESSORS[major][self.fmi_type]
+        self.name = f"fmi{major}{'Set' if setter else 'Get'}{suffix}"
+        c_type = _c_type(major, self.fmi_type)
+        self._vrs = (ctypes.c_uint * self.count)(*value_references)
+        self._function = instance.fmu._functions[self.name]
+        self.component = instance.fmu.component
+        self._bind_values((c_type * self.count)())
 
-            self.name = "fmi2SetReal" if setter else "fmi2GetReal"
-            self._vrs = (fmi2ValueReference * self.count)(*value_references)
-            self._values = (fmi2Real * self.count)()
-        else:
-            from fmpy.fmi3 import fmi3Float64, fmi3ValueReference
+    def _bind_values(self, values: Any) -> None:
+        self._values = values
+        args = (self.component, self._vrs, self.count, values)
+        if self.instance.description.fmi_major == 3:
+            args += (self.count,)  # FMI 3.0: nValues (= nValueReferences for scalars)
+        self.call = partial(self._function, *args)
 
-            self.name = "fmi3SetFloat64" if setter else "fmi3GetFloat64"
-            self._vrs = (fmi3ValueReference * self.count)(*value_references)
-            self._values = (fmi3Float64 * self.count)()
-        self._function = fmu._functions[self.name]
-        self.component = fmu.component
+    def bind(self, buffer: Any, start: int) -> None:
+        """Use ``buffer[start : start + count]`` (a ctypes array of doubles) as this Float64 port's values."""
+        assert self.fmi_type in FAST_TYPES, "only a Float64 port reads and writes the loop's buffer"
+        self._bind_values((ctypes.c_double * self.count).from_buffer(buffer, start * ctypes.sizeof(ctypes.c_double)))
 
-    def get(self) -> list[float]:
+    def error(self, status: int) -> FmuCallError:
+        """The error for a failed call of this port (the instance is marked dead after Error or Fatal)."""
+        return self.instance.call_error(self.name, status)
+
+    def get(self) -> list[Any]:
         """Read the values (one C call)."""
         if self.count:
-            status = self._function(self.component, self._vrs, self.count, self._values, self.count)
+            status = self.call()
             if status > 1:
                 raise self.instance.call_error(self.name, status)
         return self._values[:]
 
-    def set(self, values: Sequence[float]) -> None:
+    def set(self, values: Sequence[Any]) -> None:
         """Write the values (one C call)."""
         if self.count:
             self._values[:] = values
-            status = self._function(self.component, self._vrs, self.count, self._values, self.count)
+            status = self.call()
             if status > 1:
                 raise self.instance.call_error(self.name, status)
+
+
+#: the port of the Float64 (FMI 2 Real) variables, the loop's connections and outputs
+RealPort = ValuePort
 
 
 class FmuInstance:
@@ -424,6 +473,9 @@ class FmuInstance:
         self._logging = logging
         self._callbacks: Any = None
         self._raw_do_step: Any = None
+        self._raw_do_step3: Any = None
+        self._step_flags: Any = None
+        self._step_refs: tuple = ()
         self._component: Any = None
 
     # ---- logging -------------------------------------------------------------------------------------
@@ -489,6 +541,11 @@ class FmuInstance:
                     logMessage=lambda env, status, category, message: self._record_log(status, category, message),
                 ),
             )
+            # fmi3DoStep's four results, allocated once (fmpy's doStep allocates them at every call)
+            flags = self._step_flags = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
+            self._step_refs = tuple(ctypes.byref(flag) for flag in flags)
+            self._raw_do_step3 = self.fmu._functions["fmi3DoStep"]
+            self._component = self.fmu.component
 
     def enter_initialization(self, start: float, stop: float | None, tolerance: float | None = None) -> None:
         self.time = start
@@ -519,6 +576,17 @@ class FmuInstance:
                 raise self.call_error("fmi2DoStep", status)
             self.time = t + h
             return None
+        raw = self._raw_do_step3
+        if raw is not None:  # FMI 3.0: the same, with the results in arrays allocated once
+            status = raw(self._component, t, h, True, *self._step_refs)
+            if status > 1:
+                self.time = t
+                raise self.call_error("doStep", status)
+            _, terminate, early, last = self._step_flags
+            if terminate.value or early.value:
+                return self._fmi3_ended(t, h, terminate.value, early.value, last.value)
+            self.time = t + h
+            return None
         try:
             if self.description.fmi_major == 2:
                 self.fmu.doStep(t, h)
@@ -532,6 +600,17 @@ class FmuInstance:
         except FMICallException as exc:
             self.time = t
             raise self.call_error("doStep", exc.status) from exc
+        self.time = t + h
+        return None
+
+    def _fmi3_ended(self, t: float, h: float, terminate: bool, early: bool, last: float) -> str | None:
+        """fmi3DoStep returned terminateSimulation or earlyReturn: a termination request, or a step that did
+        not reach t + h (a failure)."""
+        reached = not early or math.isclose(last, t + h, rel_tol=0, abs_tol=1e-12 * max(1.0, abs(t + h)))
+        if terminate:
+            return self._terminated("fmi3DoStep", "returned terminateSimulation = true", t, h, reached, last)
+        if not reached:
+            raise FmuCallError(self.name, "fmi3DoStep", f"early return at {last}", t, self.log[-20:])
         self.time = t + h
         return None
 
@@ -566,8 +645,15 @@ class FmuInstance:
         self.time = t + h
         return f"component '{self.name}' asked to end the simulation: {function} {said} at t = {t + h:.9g} s"
 
-    def real_port(self, value_references: Sequence[int], setter: bool) -> RealPort:
-        return RealPort(self, value_references, setter)
+    def real_port(self, value_references: Sequence[int], setter: bool) -> ValuePort:
+        """One vectorised get or set of Float64 (FMI 2 Real) variables."""
+        return ValuePort(self, value_references, setter)
+
+    def value_port(self, fmi_type: str, value_references: Sequence[int], setter: bool) -> ValuePort:
+        """One vectorised get or set of variables declared ``fmi_type`` (any type but String, Binary, Clock)."""
+        if fmi_type not in ACCESSORS[self.description.fmi_major] or fmi_type in ("String", "Binary"):
+            raise FmuError(f"{self.name}: variables of type {fmi_type} have no vectorised port")
+        return ValuePort(self, value_references, setter, fmi_type)
 
     def _accessor(self, var: VariableInfo, what: str) -> str:
         suffix = ACCESSORS[self.description.fmi_major].get(var.fmi_type)
@@ -579,16 +665,7 @@ class FmuInstance:
         """Set one variable of any type through its own setter (used at initialisation, for events and for
         the connections that are not Float64, not in the Float64 ports). A Binary value is hexadecimal text."""
         suffix = self._accessor(var, "set")
-        if var.type == "Real":
-            value = float(value)
-        elif var.type == "Integer":
-            value = int(value)
-        elif var.type == "Boolean":
-            value = bool(value)
-        elif var.type == "Binary":
-            value = bytes.fromhex(value) if isinstance(value, str) else bytes(value)
-        else:
-            value = str(value)
+        value = coerce_value(var, value)
         self._guard(f"set{suffix}", getattr(self.fmu, f"set{suffix}"), [var.value_reference], [value])
 
     def get_value(self, var: VariableInfo) -> Any:

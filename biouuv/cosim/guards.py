@@ -147,7 +147,7 @@ class Watchdog:
 
 
 class WatchedPort:
-    """A :class:`~biouuv.cosim.fmu.RealPort` whose calls are timed."""
+    """A :class:`~biouuv.cosim.fmu.ValuePort` whose calls are timed."""
 
     __slots__ = ("_owner", "_port", "count", "name")
 
@@ -209,6 +209,9 @@ class WatchedInstance:
 
     def real_port(self, value_references: Sequence[int], setter: bool) -> WatchedPort:
         return WatchedPort(self.inner.real_port(value_references, setter), self)
+
+    def value_port(self, fmi_type: str, value_references: Sequence[int], setter: bool) -> WatchedPort:
+        return WatchedPort(self.inner.value_port(fmi_type, value_references, setter), self)
 
     def set_value(self, var: Any, value: Any) -> None:
         self._timed(f"{self._fmi}Set{var.type}", self.inner.set_value, var, value)

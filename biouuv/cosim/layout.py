@@ -1,11 +1,16 @@
-"""The stepping loop's data: one flat list of values, each FMU's slices of it, and its ports.
+"""The stepping loop's data: one flat buffer of values, each FMU's slices of it, and its ports.
 
-The loop state is a flat list ``values`` holding every signal a run needs — first the Float64 outputs that
-are connected or recorded (so one finiteness test covers them all), then the connected Float64 inputs, then
-the recorded signals that are neither (parameters, locals, unconnected inputs, outputs of other types: read
-through their own getter at each recorded point). Connections of other types are :class:`SlowLink` objects.
-Each FMU's outputs and connected inputs are contiguous, so a get or set of all of them is one
-:class:`~biouuv.cosim.fmu.RealPort` call and one list slice: no per-step allocation or dictionary lookup.
+The loop state is a flat buffer ``values`` (a ctypes array of doubles, :func:`new_values`) holding every
+signal a run needs — first the Float64 outputs that are connected or recorded (so one finiteness test
+covers them all), then the connected Float64 inputs, then the recorded signals that are neither
+(parameters, locals, unconnected inputs, outputs of other types: read through their own getters at each
+recorded point, grouped by instance and type). Connections of other types are :class:`SlowLink` objects.
+Each FMU's outputs and connected inputs are contiguous, and its Float64 ports
+(:class:`~biouuv.cosim.fmu.ValuePort`) are bound to those slices (:meth:`Node.bind`): a get of all of an
+FMU's outputs is one C call writing straight into the buffer, a set of all its inputs one gather inside the
+buffer (identity connections copied, only the others converted) and one C call reading from it — no
+per-step allocation, dictionary lookup or per-variable Python. The other types go through one port per FMU,
+type and direction too.
 
 :func:`lay_out` computes the slots from a bound system (plain data, no FMU needed); :func:`build_nodes`
 gives each instance its :class:`Node` — ports, feeds and slices — once the instances exist.
@@ -13,16 +18,27 @@ gives each instance its :class:`Node` — ports, feeds and slices — once the i
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from operator import itemgetter
 from typing import TYPE_CHECKING, Any
 
+from biouuv.cosim.fmu import ValuePort, coerce_value
+
 if TYPE_CHECKING:
     from biouuv.cosim.binding import BoundSystem
     from biouuv.cosim.fmu import FmuInstance, RealPort, VariableInfo
     from biouuv.cosim.graph import Connection
+
+#: the loop's buffer: a ctypes array of doubles (indexable and sliceable like a list of floats)
+Values = Any
+
+
+def new_values(initial: Sequence[float]) -> Values:
+    """The loop's buffer holding ``initial``: ports bind to its slices, numpy can view it without a copy."""
+    return (ctypes.c_double * len(initial))(*initial)
 
 
 @dataclass
@@ -39,10 +55,11 @@ class InputFeed:
 
 @dataclass
 class SlowLink:
-    """A connection that is not Float64 (Float32, the integers, Enumeration, Boolean, String, Binary): the
-    value is got and set through the variables' own getter and setter at every step. A Real (Float32) value
-    is converted like an :class:`InputFeed` (factor, offset, an event's bias); ``override`` is a ``set``
-    event's constant."""
+    """A connection that is not Float64 (Float32, the integers, Enumeration, Boolean, String, Binary). The
+    source's value is read with its FMU's other outputs of that type, in one call when its outputs are read
+    (:attr:`cache`, :attr:`index`: where), and set with the target's other inputs of that type in one call.
+    A Real (Float32) value is converted like an :class:`InputFeed` (factor, offset, an event's bias);
+    ``override`` is a ``set`` event's constant."""
 
     source: Node
     source_var: VariableInfo
@@ -51,19 +68,33 @@ class SlowLink:
     offset: float = 0.0
     bias: float = 0.0
     override: Any = None
+    cache: list[Any] | None = None  # the source's values of this type as last read (None: read it now)
+    index: int = 0
 
     def value(self) -> Any:
         if self.override is not None:
             return self.override
-        value = self.source.instance.get_value(self.source_var)
+        cache = self.cache
+        value = cache[self.index] if cache is not None else self.source.instance.get_value(self.source_var)
         if self.target_var.type == "Real":
             return value * self.factor + self.offset + self.bias
+        if self.source_var.type == "Boolean":
+            return bool(value)  # an FMI 2 Boolean port reads C ints
         return value
+
+
+def _is_identity(feed: InputFeed) -> bool:
+    return feed.override is None and feed.factor == 1.0 and feed.offset == 0.0 and feed.bias == 0.0
 
 
 @dataclass
 class Node:
-    """One FMU instance in the loop: its ports and its slices of ``values``."""
+    """One FMU instance in the loop: its ports and its slices of ``values``.
+
+    :meth:`set_inputs` and :meth:`get_outputs` work with any ports (a proxy's, a test's); once
+    :meth:`bind` has bound plain :class:`~biouuv.cosim.fmu.ValuePort` objects to the loop's buffer, both are
+    replaced by closures specialised for this node's feeds (again after an event changes a feed,
+    :meth:`rebuild_feed`), which then read and write that buffer whatever ``values`` they are given."""
 
     name: str
     instance: FmuInstance
@@ -78,34 +109,150 @@ class Node:
     feeds: list[InputFeed]
     in_names: list[str] = field(default_factory=list)
     slow_inputs: list[SlowLink] = field(default_factory=list)
-    feed: Callable[[list[float]], Sequence[float]] = field(default=lambda values: ())
+    feed: Callable[[Values], Sequence[float]] = field(default=lambda values: ())
+    #: the non-Float64 connections into this node, one setter (a port, or per variable) per target type
+    slow_setters: list[tuple[Callable[[list[Any]], None], list[SlowLink]]] = field(default_factory=list)
+    #: what this node's non-Float64 connected outputs are read with (one per type) and the list they fill
+    slow_getters: list[tuple[Callable[[], list[Any]], list[Any]]] = field(default_factory=list)
+    buffer: Values | None = None  # the loop's buffer the ports are bound to (None: not bound)
 
     def rebuild_feed(self) -> None:
-        """Specialise :attr:`feed` for the current feeds (called at set-up and after events)."""
+        """Specialise :attr:`feed` (and a bound node's :meth:`set_inputs`) for the current feeds (called at
+        set-up and after events). An identity connection (factor 1, offset 0, no bias) is a copy; only the
+        others are converted, factor·x + (offset + bias)."""
         feeds = self.feeds
         if not feeds:
             self.feed = lambda values: ()
-        elif all(f.factor == 1.0 and f.offset == 0.0 and f.bias == 0.0 and f.override is None for f in feeds):
+        elif all(_is_identity(f) for f in feeds):
             if len(feeds) == 1:
                 s = feeds[0].source
                 self.feed = lambda values: (values[s],)
             else:
                 self.feed = itemgetter(*[f.source for f in feeds])  # type: ignore[assignment]
         else:
-            terms = [(f.source, f.factor, f.offset + f.bias, f.override) for f in feeds]
-            self.feed = lambda values: [c if c is not None else values[s] * k + o for s, k, o, c in terms]
+            terms = [(f.source, f.factor, f.offset + f.bias, f.override, _is_identity(f)) for f in feeds]
+            self.feed = lambda values: [
+                c if c is not None else (values[s] if same else values[s] * k + o) for s, k, o, c, same in terms
+            ]
+        if self.buffer is not None:
+            self.set_inputs = self._bound_set_inputs()  # type: ignore[method-assign]
 
-    def set_inputs(self, values: list[float]) -> None:
+    def set_inputs(self, values: Values) -> None:
         if self.in_port is not None:
             vals = self.feed(values)
             values[self.in_start : self.in_stop] = vals
             self.in_port.set(vals)
-        for link in self.slow_inputs:
-            self.instance.set_value(link.target_var, link.value())
+        if self.slow_inputs:
+            self._set_slow_inputs()
 
-    def get_outputs(self, values: list[float]) -> None:
+    def get_outputs(self, values: Values) -> None:
         if self.out_port is not None:
             values[self.out_start : self.out_stop] = self.out_port.get()
+        if self.slow_getters:
+            self._get_slow_outputs()
+
+    def _set_slow_inputs(self) -> None:
+        for setter, links in self.slow_setters:
+            setter([link.value() for link in links])
+
+    def _get_slow_outputs(self) -> None:
+        for getter, cache in self.slow_getters:
+            cache[:] = getter()
+
+    # ---- bound to the loop's buffer ----------------------------------------------------------------------
+    def bind(self, buffer: Values) -> None:
+        """Bind plain Float64 ports to their slices of ``buffer`` and specialise :meth:`set_inputs` and
+        :meth:`get_outputs` (see the class docstring); ports of another kind (a proxy's, a watched
+        instance's, a test's) stay as they are, and so does the node."""
+        ports = [p for p in (self.out_port, self.in_port) if p is not None]
+        if not all(type(p) is ValuePort for p in ports):
+            return
+        if self.out_port is not None:
+            self.out_port.bind(buffer, self.out_start)
+        if self.in_port is not None:
+            self.in_port.bind(buffer, self.in_start)
+        self.buffer = buffer
+        self.get_outputs = self._bound_get_outputs()  # type: ignore[method-assign]
+        self.rebuild_feed()
+
+    def _bound_get_outputs(self) -> Callable[[Values], None]:
+        port = self.out_port
+        slow = self._get_slow_outputs if self.slow_getters else None
+        if port is None:
+            return (lambda values: slow()) if slow is not None else (lambda values: None)
+        call, error = port.call, port.error
+
+        if slow is None:
+
+            def get_outputs(values: Values) -> None:
+                status = call()
+                if status > 1:
+                    raise error(status)
+
+            return get_outputs
+
+        def get_outputs_and_slow(values: Values) -> None:
+            status = call()
+            if status > 1:
+                raise error(status)
+            slow()
+
+        return get_outputs_and_slow
+
+    def _bound_set_inputs(self) -> Callable[[Values], None]:
+        """The gather of this node's inputs inside the buffer and the one C call that sets them."""
+        port, buf = self.in_port, self.buffer
+        slow = self._set_slow_inputs if self.slow_inputs else None
+        if port is None:
+            return (lambda values: slow()) if slow is not None else (lambda values: None)
+        call, error = port.call, port.error
+        i0, i1 = self.in_start, self.in_stop
+        feeds = self.feeds
+        if slow is None and all(_is_identity(f) for f in feeds):
+            if len(feeds) == 1:
+                i, s = i0, feeds[0].source
+
+                def set_one(values: Values) -> None:
+                    buf[i] = buf[s]
+                    status = call()
+                    if status > 1:
+                        raise error(status)
+
+                return set_one
+            gather = itemgetter(*[f.source for f in feeds])
+
+            def set_copies(values: Values) -> None:
+                buf[i0:i1] = gather(buf)
+                status = call()
+                if status > 1:
+                    raise error(status)
+
+            return set_copies
+        gather_all = itemgetter(*[f.source for f in feeds]) if len(feeds) > 1 else None
+        s0 = feeds[0].source
+        converted = [
+            (i0 + j, f.source, f.factor, f.offset + f.bias)
+            for j, f in enumerate(feeds)
+            if f.override is None and not _is_identity(f)
+        ]
+        constants = [(i0 + j, float(f.override)) for j, f in enumerate(feeds) if f.override is not None]
+
+        def set_inputs(values: Values) -> None:
+            if gather_all is not None:  # every input copied, then the converted and overridden ones replaced
+                buf[i0:i1] = gather_all(buf)
+            else:
+                buf[i0] = buf[s0]
+            for i, s, k, o in converted:
+                buf[i] = buf[s] * k + o
+            for i, c in constants:
+                buf[i] = c
+            status = call()
+            if status > 1:
+                raise error(status)
+            if slow is not None:
+                slow()
+
+        return set_inputs
 
     def slow_link(self, input_name: str) -> SlowLink | None:
         """The non-Float64 connection feeding ``input_name``, if there is one."""
@@ -199,8 +346,12 @@ def lay_out(system: BoundSystem) -> Layout:
     )
 
 
-def build_nodes(system: BoundSystem, layout: Layout, instances: Mapping[str, Any]) -> dict[str, Node]:
-    """Each instance's :class:`Node`: ports over its slots, feeds from its sources' slots."""
+def build_nodes(
+    system: BoundSystem, layout: Layout, instances: Mapping[str, Any], values: Values | None = None
+) -> dict[str, Node]:
+    """Each instance's :class:`Node`: ports over its slots, feeds from its sources' slots; the non-Float64
+    connections grouped into one getter per source and type and one setter per target and type; with
+    ``values`` (the loop's buffer, :func:`new_values`), the Float64 ports bound to it (:meth:`Node.bind`)."""
     slots = layout.slots
     nodes: dict[str, Node] = {}
     for name in system.components:
@@ -229,4 +380,57 @@ def build_nodes(system: BoundSystem, layout: Layout, instances: Mapping[str, Any
         for conn in conns:
             link = SlowLink(nodes[conn.source_instance], conn.source, conn.target, conn.factor, conn.offset)
             nodes[name].slow_inputs.append(link)
+    _group_slow_links(nodes)
+    if values is not None:
+        for node in nodes.values():
+            node.bind(values)
     return nodes
+
+
+def _group_slow_links(nodes: Mapping[str, Node]) -> None:
+    """The non-Float64 connections' getters (one per source instance and type, filling the list the links
+    read) and setters (one per target instance and type)."""
+    sources: dict[tuple[str, str], list[VariableInfo]] = {}
+    for node in nodes.values():
+        for link in node.slow_inputs:
+            read = sources.setdefault((link.source.name, link.source_var.fmi_type), [])
+            if link.source_var not in read:
+                read.append(link.source_var)
+            link.index = read.index(link.source_var)
+    caches: dict[tuple[str, str], list[Any]] = {}
+    for (name, fmi_type), read in sources.items():
+        cache = caches[(name, fmi_type)] = [None] * len(read)
+        nodes[name].slow_getters.append((reader(nodes[name].instance, fmi_type, read), cache))
+    for node in nodes.values():
+        by_type: dict[str, list[SlowLink]] = {}
+        for link in node.slow_inputs:
+            link.cache = caches[(link.source.name, link.source_var.fmi_type)]
+            by_type.setdefault(link.target_var.fmi_type, []).append(link)
+        for fmi_type, links in by_type.items():
+            node.slow_setters.append((writer(node.instance, fmi_type, [link.target_var for link in links]), links))
+
+
+def _has_port(instance: Any, fmi_type: str) -> bool:
+    return fmi_type not in ("String", "Binary") and callable(getattr(instance, "value_port", None))
+
+
+def reader(instance: Any, fmi_type: str, variables: Sequence[VariableInfo]) -> Callable[[], list[Any]]:
+    """Read ``variables`` (all declared ``fmi_type``) of ``instance``: one vectorised call, or per variable
+    where the instance has no ports of that type (strings, binaries, a worker process's instance)."""
+    if _has_port(instance, fmi_type):
+        return instance.value_port(fmi_type, [v.value_reference for v in variables], setter=False).get
+    return lambda: [instance.get_value(v) for v in variables]
+
+
+def writer(instance: Any, fmi_type: str, variables: Sequence[VariableInfo]) -> Callable[[list[Any]], None]:
+    """Write ``variables`` (all declared ``fmi_type``) of ``instance``, converted as
+    :meth:`~biouuv.cosim.fmu.FmuInstance.set_value` converts them: like :func:`reader`."""
+    if _has_port(instance, fmi_type):
+        port = instance.value_port(fmi_type, [v.value_reference for v in variables], setter=True)
+        return lambda values: port.set([coerce_value(v, x) for v, x in zip(variables, values, strict=True)])
+
+    def per_variable(values: list[Any]) -> None:
+        for var, value in zip(variables, values, strict=True):
+            instance.set_value(var, value)
+
+    return per_variable

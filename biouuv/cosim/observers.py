@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from biouuv.checks import Metric, start_check
+from biouuv.cosim.layout import reader
 from biouuv.cosim.recorder import TEXT_TYPES, CsvRecorder
 
 #: "never again", as the next step index due
@@ -53,12 +54,18 @@ class Observer(Scheduled):
 
 
 class ResultsObserver(Observer):
-    """One row of ``results.csv`` at the start, every ``every`` steps and at the last step."""
+    """One row of ``results.csv`` at the start, every ``every`` steps and at the last step.
+
+    The row is taken from the loop's buffer in one C call (an ``itemgetter`` of the recorded slots: what the
+    ports read is already there). What the ports do not read (``slow``: parameters, locals, unconnected
+    inputs, outputs that are not Float64) is read when recorded, with one call per instance and type
+    (:func:`~biouuv.cosim.layout.reader`) scattered into the buffer in one numpy assignment; strings and
+    binaries go to the recorder's text columns, one by one."""
 
     def __init__(
         self,
         recorder: CsvRecorder,
-        values: list[float],
+        values: Any,
         slots: Sequence[int],
         slow: Sequence[tuple[int, int, Any, Any]],
         every: int,
@@ -68,20 +75,40 @@ class ResultsObserver(Observer):
         self.values = values
         # (column, slot, instance, variable): what the ports do not read (layout.slow_records), read when
         # recorded; strings and binaries go to the recorder's text columns, numbers into ``values``
-        self.slow = [(slot, instance, var) for _, slot, instance, var in slow if var.type not in TEXT_TYPES]
+        groups: dict[tuple[int, str], tuple[Any, list[Any], list[int]]] = {}
+        for _, slot, instance, var in slow:
+            if var.type not in TEXT_TYPES:
+                group = groups.setdefault((id(instance), var.fmi_type), (instance, [], []))
+                group[1].append(var)
+                group[2].append(slot)
+        self.slow = [
+            (reader(instance, variables[0].fmi_type, variables), np.array(slots, dtype=np.intp), variables[0].type)
+            for instance, variables, slots in groups.values()
+        ]
+        self._numbers = np.ctypeslib.as_array(values) if self.slow and not isinstance(values, list) else None
         self.texts = [(column, instance, var) for column, _, instance, var in slow if var.type in TEXT_TYPES]
         self.every = every
         self.n_steps = n_steps
         # the row in one C call (itemgetter returns a scalar for one slot: numpy broadcasts it into the row)
-        self.row: Callable[[list[float]], Any] = itemgetter(*slots) if slots else (lambda values: ())
+        self.row: Callable[[Any], Any] = itemgetter(*slots) if slots else (lambda values: ())
+
+    def _read_slow(self) -> None:
+        numbers = self._numbers
+        for read, slots, kind in self.slow:
+            got = read()
+            if kind == "Boolean":
+                got = np.not_equal(got, 0)  # any nonzero C int is true (an FMI 2 Boolean port reads ints)
+            if numbers is not None:
+                numbers[slots] = got  # float(x) of every value (numpy converts ints and bools as float does)
+            else:  # a plain list (tests)
+                for slot, x in zip(slots.tolist(), got, strict=True):
+                    self.values[slot] = float(x)
 
     def at_point(self, steps: int, t: float) -> int:
-        values = self.values
         if self.slow:
-            for slot, instance, var in self.slow:
-                values[slot] = float(instance.get_value(var))
+            self._read_slow()
         texts = {column: instance.get_value(var) for column, instance, var in self.texts} if self.texts else None
-        self.recorder.append(t, self.row(values), texts)
+        self.recorder.append(t, self.row(self.values), texts)
         due = (steps // self.every + 1) * self.every
         if due <= self.n_steps:
             return due

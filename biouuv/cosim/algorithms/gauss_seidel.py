@@ -10,12 +10,13 @@ feedthrough graph (:func:`biouuv.cosim.graph.stepping_order`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms.base import Algorithm, PlanContext, has_feedthrough, register_algorithm
 
 if TYPE_CHECKING:
     from biouuv.cosim.graph import Connection
+    from biouuv.cosim.layout import Values
 
 
 @register_algorithm
@@ -30,9 +31,27 @@ class GaussSeidel(Algorithm):
         late = has_feedthrough(conn.source) and _stale_feedthrough(conn, context)
         return "value at the start of the step: the source steps later", late
 
-    def step(self, n: int, t: float, values: list[float]) -> str | None:
+    def __init__(self, *args: Any, **kwargs: Any):
+        super().__init__(*args, **kwargs)
+        #: every FMU steps at the base rate: the loop below, with each instance's do_step looked up once
+        self._single_rate = (
+            [(node, node.instance.do_step) for node in self.nodes]
+            if all(node.rate == 1 for node in self.nodes)
+            else None
+        )
+
+    def step(self, n: int, t: float, values: Values) -> str | None:
         h = self.h
         request = None
+        single = self._single_rate
+        if single is not None:
+            for node, do_step in single:
+                node.set_inputs(values)
+                said = do_step(t, h)
+                node.get_outputs(values)
+                if said is not None:
+                    request = request or said
+            return request
         for node in self.nodes:
             k = node.rate
             if k == 1:
