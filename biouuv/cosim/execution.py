@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
 from biouuv.cosim.failure import NonFiniteOutputError
-from biouuv.cosim.layout import AllFinite, Layout, Node, Values, build_nodes, lay_out, new_values, nonfinite_output
+from biouuv.cosim.layout import Layout, Node, Values, build_nodes, lay_out, new_values, nonfinite_output
 from biouuv.cosim.observers import NEVER, Observer, Scheduled
 
 if TYPE_CHECKING:
@@ -83,7 +83,7 @@ class Execution:
         values = self.values
         step = self.algorithm.step
         solve = self.algorithm.solve_loops if self.algorithm.loop_nodes else None
-        finite = AllFinite(values, self.layout.n_outputs)
+        n_outputs = self.layout.n_outputs  # values[:n_outputs] are all finite iff their sum is
         act = partial(_call_due, self.manipulators)  # manipulators first: what they change at t is recorded at t
         observe = partial(_call_due, self.observers)
         next_act = act(0, start)
@@ -94,7 +94,8 @@ class Execution:
             request = step(n, start + n * h, values)
             if solve is not None:
                 solve(values)
-            if not finite():
+            total = sum(values[:n_outputs])
+            if total - total != 0.0:
                 self._stop_on_nonfinite(start + (n + 1) * h)
             done = self.steps_done = n + 1
             if request is not None:  # an FMU asked to end here: the point is complete, record it and stop

@@ -271,20 +271,6 @@ def nonfinite_output(node: Node, values: list[float]) -> str | None:
     return None  # overflow of a finite sum: not an error
 
 
-class AllFinite:
-    """True while the first ``n`` values are all finite (their sum is finite iff every term is)."""
-
-    __slots__ = ("n", "values")
-
-    def __init__(self, values: list[float], n: int):
-        self.values = values
-        self.n = n
-
-    def __call__(self) -> bool:
-        total = sum(self.values[: self.n])
-        return total - total == 0.0
-
-
 @dataclass
 class Layout:
     """Where each signal lives in ``values`` (see the module docstring); plain data."""

@@ -5,12 +5,13 @@ libcosim does). A feedthrough output therefore reaches its consumers one step la
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms.base import Algorithm, PlanContext, has_feedthrough, register_algorithm
 
 if TYPE_CHECKING:
     from biouuv.cosim.graph import Connection
+    from biouuv.cosim.layout import Values
 
 
 @register_algorithm
@@ -31,9 +32,28 @@ class Jacobi(Algorithm):
             return text + "; the source output feeds through, so it reflects inputs one step old", True
         return text, False
 
-    def step(self, n: int, t: float, values: list[float]) -> str | None:
+    def __init__(self, *args: Any, **kwargs: Any):
+        super().__init__(*args, **kwargs)
+        #: every FMU steps at the base rate: each instance's do_step looked up once
+        self._single_rate = (
+            [node.instance.do_step for node in self.nodes] if all(node.rate == 1 for node in self.nodes) else None
+        )
+
+    def step(self, n: int, t: float, values: Values) -> str | None:
         h = self.h
         nodes = self.nodes
+        single = self._single_rate
+        if single is not None:
+            for node in nodes:
+                node.set_inputs(values)
+            request = None
+            for do_step in single:
+                said = do_step(t, h)
+                if said is not None and request is None:
+                    request = said
+            for node in nodes:
+                node.get_outputs(values)
+            return request
         starting = [node for node in nodes if node.rate == 1 or n % node.rate == 0]
         for node in starting:
             node.set_inputs(values)
