@@ -570,21 +570,15 @@ class FmuInstance:
         if raw is not None:  # FMI 2.0: the C function directly, without fmpy's per-call wrapper
             status = raw(self._component, t, h, 1)
             if status > 1:
-                self.time = t
-                if status == 2:
-                    return self._fmi2_discard(t, h)
-                raise self.call_error("fmi2DoStep", status)
+                return self.step_ended(t, h, status)
             self.time = t + h
             return None
         raw = self._raw_do_step3
         if raw is not None:  # FMI 3.0: the same, with the results in arrays allocated once
             status = raw(self._component, t, h, True, *self._step_refs)
-            if status > 1:
-                self.time = t
-                raise self.call_error("doStep", status)
-            _, terminate, early, last = self._step_flags
-            if terminate.value or early.value:
-                return self._fmi3_ended(t, h, terminate.value, early.value, last.value)
+            flags = self._step_flags
+            if status > 1 or flags[1].value or flags[2].value:
+                return self.step_ended(t, h, status)
             self.time = t + h
             return None
         try:
@@ -602,6 +596,31 @@ class FmuInstance:
             raise self.call_error("doStep", exc.status) from exc
         self.time = t + h
         return None
+
+    def raw_step(self) -> tuple[int, Any, Any, tuple, tuple] | None:
+        """What a loop needs to call this instance's doStep itself, or None (not instantiated): (FMI major,
+        the C function, the instance handle, FMI 3's result references, FMI 3's results). After the call,
+        ``time`` must be set to t + h if it simply succeeded (status OK or Warning, and in FMI 3 neither
+        terminateSimulation nor earlyReturn), else :meth:`step_ended` tells what happened."""
+        if self._raw_do_step is not None:
+            return 2, self._raw_do_step, self._component, (), ()
+        if self._raw_do_step3 is not None:
+            return 3, self._raw_do_step3, self._component, self._step_refs, self._step_flags
+        return None
+
+    def step_ended(self, t: float, h: float, status: int) -> str | None:
+        """After a doStep from t over h that did not simply succeed (see :meth:`raw_step`): a termination
+        request (returned) or a failure (raised), as :meth:`do_step` describes."""
+        if self.description.fmi_major == 2:
+            self.time = t
+            if status == 2:
+                return self._fmi2_discard(t, h)
+            raise self.call_error("fmi2DoStep", status)
+        if status > 1:
+            self.time = t
+            raise self.call_error("doStep", status)
+        _, terminate, early, last = self._step_flags
+        return self._fmi3_ended(t, h, terminate.value, early.value, last.value)
 
     def _fmi3_ended(self, t: float, h: float, terminate: bool, early: bool, last: float) -> str | None:
         """fmi3DoStep returned terminateSimulation or earlyReturn: a termination request, or a step that did

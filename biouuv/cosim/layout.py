@@ -25,11 +25,11 @@ from dataclasses import dataclass, field
 from operator import itemgetter
 from typing import TYPE_CHECKING, Any
 
-from biouuv.cosim.fmu import ValuePort, coerce_value
+from biouuv.cosim.fmu import FmuInstance, ValuePort, coerce_value
 
 if TYPE_CHECKING:
     from biouuv.cosim.binding import BoundSystem
-    from biouuv.cosim.fmu import FmuInstance, RealPort, VariableInfo
+    from biouuv.cosim.fmu import RealPort, VariableInfo
     from biouuv.cosim.graph import Connection
 
 #: the loop's buffer: a ctypes array of doubles (indexable and sliceable like a list of floats)
@@ -116,6 +116,15 @@ class Node:
     slow_getters: list[tuple[Callable[[], list[Any]], list[Any]]] = field(default_factory=list)
     buffer: Values | None = None  # the loop's buffer the ports are bound to (None: not bound)
 
+    def advance(self, t: float, h: float, values: Values) -> str | None:
+        """Set the inputs, step from ``t`` over ``h``, read the outputs (a Gauss-Seidel step of this node);
+        returns the step's termination request, if any. A bound node of a plain instance does it in one
+        closure that calls the C functions itself (:meth:`bind`)."""
+        self.set_inputs(values)
+        said = self.instance.do_step(t, h)
+        self.get_outputs(values)
+        return said
+
     def rebuild_feed(self) -> None:
         """Specialise :attr:`feed` (and a bound node's :meth:`set_inputs`) for the current feeds (called at
         set-up and after events). An identity connection (factor 1, offset 0, no bias) is a copy; only the
@@ -136,6 +145,9 @@ class Node:
             ]
         if self.buffer is not None:
             self.set_inputs = self._bound_set_inputs()  # type: ignore[method-assign]
+            stepped = self._bound_advance()
+            if stepped is not None:
+                self.advance = stepped  # type: ignore[method-assign]
 
     def set_inputs(self, values: Values) -> None:
         if self.in_port is not None:
@@ -174,6 +186,67 @@ class Node:
         self.buffer = buffer
         self.get_outputs = self._bound_get_outputs()  # type: ignore[method-assign]
         self.rebuild_feed()
+
+    def _bound_advance(self) -> Callable[[float, float, Values], str | None] | None:
+        """:meth:`advance` in one frame for a plain :class:`~biouuv.cosim.fmu.FmuInstance` (None for a
+        wrapped one: its do_step does more than the C call): the identity gathers and the Float64 calls
+        inline, the other cases through :meth:`set_inputs`/:meth:`get_outputs`, and the instance's own
+        status handling (:meth:`~biouuv.cosim.fmu.FmuInstance.step_ended`) whenever a step does not simply
+        succeed."""
+        inst = self.instance
+        parts = inst.raw_step() if type(inst) is FmuInstance else None
+        if parts is None:
+            return None
+        major, raw, component, refs, flags = parts
+        fmi3 = major == 3
+        r0, r1, r2, r3 = refs if fmi3 else (None,) * 4
+        terminate, early = (flags[1], flags[2]) if fmi3 else (None, None)
+        buf = self.buffer
+        feeds = self.feeds
+        simple_in = not self.slow_inputs and all(_is_identity(f) for f in feeds)
+        # inputs: one copied (copy_to/copy_from), several copied (gather), or the specialised set_inputs
+        copy_to, copy_from = (self.in_start, feeds[0].source) if simple_in and len(feeds) == 1 else (-1, -1)
+        gather = itemgetter(*[f.source for f in feeds]) if simple_in and len(feeds) > 1 else None
+        i0, i1 = self.in_start, self.in_stop
+        in_call = self.in_port.call if simple_in and self.in_port is not None else None
+        in_error = self.in_port.error if self.in_port is not None else None
+        set_inputs = self.set_inputs if not simple_in else None
+        out_call = self.out_port.call if self.out_port is not None and not self.slow_getters else None
+        out_error = self.out_port.error if self.out_port is not None else None
+        get_outputs = self.get_outputs if self.slow_getters else None
+        ended = inst.step_ended
+
+        def advance(t: float, h: float, values: Values) -> str | None:
+            if in_call is not None:
+                if gather is None:
+                    buf[copy_to] = buf[copy_from]
+                else:
+                    buf[i0:i1] = gather(buf)
+                status = in_call()
+                if status > 1:
+                    raise in_error(status)
+            elif set_inputs is not None:
+                set_inputs(buf)
+            if fmi3:
+                status = raw(component, t, h, True, r0, r1, r2, r3)
+                done = status < 2 and not terminate.value and not early.value
+            else:
+                status = raw(component, t, h, 1)
+                done = status < 2
+            said = None
+            if done:
+                inst.time = t + h
+            else:
+                said = ended(t, h, status)
+            if out_call is not None:
+                status = out_call()
+                if status > 1:
+                    raise out_error(status)
+            elif get_outputs is not None:
+                get_outputs(buf)
+            return said
+
+        return advance
 
     def _bound_get_outputs(self) -> Callable[[Values], None]:
         port = self.out_port

@@ -33,22 +33,15 @@ class GaussSeidel(Algorithm):
 
     def __init__(self, *args: Any, **kwargs: Any):
         super().__init__(*args, **kwargs)
-        #: every FMU steps at the base rate: the loop below, with each instance's do_step looked up once
-        self._single_rate = (
-            [(node, node.instance.do_step) for node in self.nodes]
-            if all(node.rate == 1 for node in self.nodes)
-            else None
-        )
+        #: every FMU steps at the base rate: each node's advance (set inputs, step, read outputs) in turn
+        self._single_rate = all(node.rate == 1 for node in self.nodes)
 
     def step(self, n: int, t: float, values: Values) -> str | None:
         h = self.h
         request = None
-        single = self._single_rate
-        if single is not None:
-            for node, do_step in single:
-                node.set_inputs(values)
-                said = do_step(t, h)
-                node.get_outputs(values)
+        if self._single_rate:
+            for node in self.nodes:
+                said = node.advance(t, h, values)
                 if said is not None:
                     request = request or said
             return request
