@@ -77,6 +77,8 @@ class SlowLink:
         cache = self.cache
         value = cache[self.index] if cache is not None else self.source.instance.get_value(self.source_var)
         if self.target_var.type == "Real":
+            if self.factor == 1.0 and self.offset == 0.0 and self.bias == 0.0:
+                return value  # an identity connection is a copy, as for Float64
             return value * self.factor + self.offset + self.bias
         if self.source_var.type == "Boolean":
             return bool(value)  # an FMI 2 Boolean port reads C ints
