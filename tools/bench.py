@@ -19,8 +19,9 @@ asserted anywhere.
 6. ``native`` — our master on chains of 4 and 6 native C FMUs (the FirstOrderLag fixtures of
    ``tools/c_fmus``, FMI 2.0 and FMI 3.0) vs a raw ctypes loop making the same calls (fmi2SetReal,
    fmi2DoStep, fmi2GetReal or their FMI 3 forms, through ctypes directly on the loaded shared library, not
-   through fmpy's API): µs per step and the ratio (issue 18's target: at most 1.3), with the master
-   recording only the first and last points, and again recording every output at every step.
+   through fmpy's API): µs per step (medians) and the median of the ratios of the runs made side by side
+   (issue 18's target: at most 1.3), with the master recording only the first and last points, and again
+   recording every output at every step (the raw loop records nothing: that row shows what a row costs).
 """
 
 from __future__ import annotations
@@ -488,13 +489,13 @@ def bench_native(repeat: int, tmp: Path, steps: int = 20000) -> list[dict]:
                     elapsed, done, finals["raw"] = run_raw_ctypes_loop(p)
                     return elapsed / done
 
-                master, loop = median_pair(repeat, ours, raw)
+                pairs = [(ours(), raw()) for _ in range(repeat)]  # alternating: a busy machine slows both
                 rows.append(
                     {
                         "case": f"{n} C FMUs ({fmi}), {'every output recorded' if record_all else 'no recording'}",
-                        "master_us_per_step": master * 1e6,
-                        "raw_ctypes_us_per_step": loop * 1e6,
-                        "ratio": master / loop,
+                        "master_us_per_step": statistics.median(a for a, _ in pairs) * 1e6,
+                        "raw_ctypes_us_per_step": statistics.median(b for _, b in pairs) * 1e6,
+                        "ratio": statistics.median(a / b for a, b in pairs),  # of each pair run side by side
                         "same_result": finals.get("master") == finals.get("raw"),
                     }
                 )
