@@ -577,7 +577,7 @@ class FmuInstance:
         if raw is not None:  # FMI 3.0: the same, with the results in arrays allocated once
             status = raw(self._component, t, h, True, *self._step_refs)
             flags = self._step_flags
-            if status > 1 or flags[1].value or flags[2].value:
+            if status > 1 or flags[0].value or flags[1].value or flags[2].value:
                 return self.step_ended(t, h, status)
             self.time = t + h
             return None
@@ -599,9 +599,10 @@ class FmuInstance:
 
     def raw_step(self) -> tuple[int, Any, Any, tuple, tuple] | None:
         """What a loop needs to call this instance's doStep itself, or None (not instantiated): (FMI major,
-        the C function, the instance handle, FMI 3's result references, FMI 3's results). After the call,
-        ``time`` must be set to t + h if it simply succeeded (status OK or Warning, and in FMI 3 neither
-        terminateSimulation nor earlyReturn), else :meth:`step_ended` tells what happened."""
+        the C function, the instance handle, FMI 3's result references, FMI 3's results: eventHandlingNeeded,
+        terminateSimulation, earlyReturn, lastSuccessfulTime). After the call, ``time`` must be set to t + h
+        if it simply succeeded (status OK or Warning, and in FMI 3 none of the three flags set), else
+        :meth:`step_ended` tells what happened: the one place that handles a step's outcome."""
         if self._raw_do_step is not None:
             return 2, self._raw_do_step, self._component, (), ()
         if self._raw_do_step3 is not None:
@@ -619,7 +620,7 @@ class FmuInstance:
         if status > 1:
             self.time = t
             raise self.call_error("doStep", status)
-        _, terminate, early, last = self._step_flags
+        _, terminate, early, last = self._step_flags  # eventHandlingNeeded alone: no Event Mode here (yet)
         return self._fmi3_ended(t, h, terminate.value, early.value, last.value)
 
     def _fmi3_ended(self, t: float, h: float, terminate: bool, early: bool, last: float) -> str | None:

@@ -202,7 +202,7 @@ class Node:
         major, raw, component, refs, flags = parts
         fmi3 = major == 3
         r0, r1, r2, r3 = refs if fmi3 else (None,) * 4
-        terminate, early = (flags[1], flags[2]) if fmi3 else (None, None)
+        event, terminate, early = (flags[0], flags[1], flags[2]) if fmi3 else (None, None, None)
         buf = self.buffer
         feeds = self.feeds
         simple_in = not self.slow_inputs and all(_is_identity(f) for f in feeds)
@@ -231,7 +231,7 @@ class Node:
                 set_inputs(buf)
             if fmi3:
                 status = raw(component, t, h, True, r0, r1, r2, r3)
-                done = status < 2 and not terminate.value and not early.value
+                done = status < 2 and not (event.value or terminate.value or early.value)
             else:
                 status = raw(component, t, h, 1)
                 done = status < 2
