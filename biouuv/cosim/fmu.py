@@ -650,20 +650,13 @@ class FmuInstance:
                 return self.step_ended(t, h, status)
             self.time = t + h
             return None
-        try:
+        try:  # through fmpy's wrapper (an instance whose C functions were not looked up)
             if self.description.fmi_major == 2:
                 self.fmu.doStep(t, h)
             else:
                 event, terminate, early, last = self.fmu.doStep(t, h)
-                reached = not early or math.isclose(last, t + h, rel_tol=0, abs_tol=1e-12 * max(1.0, abs(t + h)))
-                if terminate:
-                    return self._terminated("fmi3DoStep", "returned terminateSimulation = true", t, h, reached, last)
-                if not reached:
-                    raise FmuCallError(self.name, "fmi3DoStep", f"early return at {last}", t, self.log[-20:])
-                if event and self.event_mode:  # eventHandlingNeeded: the FMU's event is handled at t + h
-                    self.time = t + h
-                    self._guard("fmi3EnterEventMode", self.fmu.enterEventMode)
-                    return self.leave_event_mode()
+                if event or terminate or early:
+                    return self._fmi3_ended(t, h, event, terminate, early, last)
         except FMICallException as exc:
             self.time = t
             raise self.call_error("doStep", exc.status) from exc
@@ -684,7 +677,9 @@ class FmuInstance:
 
     def step_ended(self, t: float, h: float, status: int) -> str | None:
         """After a doStep from t over h that did not simply succeed (see :meth:`raw_step`): a termination
-        request (returned) or a failure (raised), as :meth:`do_step` describes."""
+        request (returned) or a failure (raised), as :meth:`do_step` describes, and in FMI 3 the event
+        iteration a step with eventHandlingNeeded asks for (:meth:`_fmi3_ended`). The one place a step's
+        outcome is handled, whether :meth:`do_step` or a loop's own call (``Node.advance``) made it."""
         if self.description.fmi_major == 2:
             self.time = t
             if status == 2:
@@ -693,18 +688,25 @@ class FmuInstance:
         if status > 1:
             self.time = t
             raise self.call_error("doStep", status)
-        _, terminate, early, last = self._step_flags  # eventHandlingNeeded alone: no Event Mode here (yet)
-        return self._fmi3_ended(t, h, terminate.value, early.value, last.value)
+        event, terminate, early, last = self._step_flags
+        return self._fmi3_ended(t, h, event.value, terminate.value, early.value, last.value)
 
-    def _fmi3_ended(self, t: float, h: float, terminate: bool, early: bool, last: float) -> str | None:
-        """fmi3DoStep returned terminateSimulation or earlyReturn: a termination request, or a step that did
-        not reach t + h (a failure)."""
+    def _fmi3_ended(self, t: float, h: float, event: bool, terminate: bool, early: bool, last: float) -> str | None:
+        """fmi3DoStep returned eventHandlingNeeded, terminateSimulation or earlyReturn: a termination request,
+        a step that did not reach t + h (a failure), or the FMU's event handled at t + h. FMI 3.0
+        co-simulation with ``eventModeUsed``: after a step with eventHandlingNeeded the master enters Event
+        Mode, calls fmi3UpdateDiscreteStates until discreteStatesNeedUpdate is false and returns to Step
+        Mode (:meth:`leave_event_mode`); a terminateSimulation there is the step's termination request.
+        Without ``eventModeUsed`` the flag means nothing (the FMU handles its events inside the step)."""
         reached = not early or math.isclose(last, t + h, rel_tol=0, abs_tol=1e-12 * max(1.0, abs(t + h)))
         if terminate:
             return self._terminated("fmi3DoStep", "returned terminateSimulation = true", t, h, reached, last)
         if not reached:
             raise FmuCallError(self.name, "fmi3DoStep", f"early return at {last}", t, self.log[-20:])
         self.time = t + h
+        if event and self.event_mode:
+            self.enter_event_mode()
+            return self.leave_event_mode()
         return None
 
     def _fmi2_discard(self, t: float, h: float) -> str | None:

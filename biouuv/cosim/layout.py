@@ -154,6 +154,16 @@ class Node:
             stepped = self._bound_advance()
             if stepped is not None:
                 self.advance = stepped  # type: ignore[method-assign]
+            else:  # a wrapped instance: the generic advance, through its do_step
+                vars(self).pop("advance", None)
+
+    def wrap_instance(self, wrapper: Callable[[Any], Any]) -> None:
+        """Step through ``wrapper(instance)`` from now on — an instance whose do_step does more than the C
+        call, such as :class:`~biouuv.cosim.algorithms.base.Restepping`, which saves the state before each
+        step. The ports stay (they reach the same FMU); a bound node's :meth:`advance`, which would call the
+        C doStep itself and bypass the wrapper, goes back to the wrapper's do_step."""
+        self.instance = wrapper(self.instance)
+        self.rebuild_feed()
 
     def set_inputs(self, values: Values) -> None:
         if self.in_port is not None:

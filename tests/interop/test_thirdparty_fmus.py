@@ -375,7 +375,9 @@ def test_plan_says_which_fmus_are_re_read_at_events(thirdparty, fmu_dir, tmp_pat
 
 
 # ---- algebraic loops through third-party FMUs ---------------------------------------------------------------
-def _p_loop(thirdparty: Path, folder: Path, fmu: str, inp: str, out: str, isolate: bool = False) -> Path:
+def _p_loop(
+    thirdparty: Path, folder: Path, fmu: str, inp: str, out: str, isolate: bool = False, algorithm: str = "gauss-seidel"
+) -> Path:
     """ctrl (ours, u = 0.5·(setpoint − y): a P controller) in a real algebraic loop with a third-party FMU
     whose output equals its input: u = 0.5·(r − u), so u = r/3 where the loop is solved. r = 1.5, then 3.0
     from t = 0.5 s."""
@@ -384,7 +386,7 @@ def _p_loop(thirdparty: Path, folder: Path, fmu: str, inp: str, out: str, isolat
         extra["isolate"] = True
     scenario = {
         "name": "p_loop",
-        "experiment": {"stop": 1.0, "step": 0.1, "tolerance": 1e-12, "max_iterations": 200},
+        "experiment": {"stop": 1.0, "step": 0.1, "algorithm": algorithm, "tolerance": 1e-12, "max_iterations": 200},
         "components": {
             "ctrl": {"fmu": "PidController", "parameters": {"kp": 0.5}, "start": {"setpoint": 1.5}},
             "x": {"fmu": str(thirdparty / fmu), **extra},
@@ -402,21 +404,37 @@ FT_IN, FT_OUT = "Float64_continuous_input", "Float64_continuous_output"
 
 
 @pytest.mark.parametrize(
-    ("version", "isolate"),
-    [(2, False), (3, False), (2, True), (3, True)],
-    ids=["fmi2-restep", "fmi3-event-mode", "fmi2-restep-isolated", "fmi3-event-mode-isolated"],
+    ("version", "isolate", "algorithm"),
+    [
+        (2, False, "gauss-seidel"),
+        (3, False, "gauss-seidel"),
+        (2, True, "gauss-seidel"),
+        (3, True, "gauss-seidel"),
+        (2, False, "jacobi"),
+        (3, False, "jacobi"),
+    ],
+    ids=[
+        "fmi2-restep",
+        "fmi3-event-mode",
+        "fmi2-restep-isolated",
+        "fmi3-event-mode-isolated",
+        "fmi2-restep-jacobi",
+        "fmi3-event-mode-jacobi",
+    ],
 )
 def test_a_loop_through_a_reference_fmu_is_solved_by_the_fmi_rules(
-    thirdparty, fmu_dir, tmp_path, capsys, version, isolate
+    thirdparty, fmu_dir, tmp_path, capsys, version, isolate, algorithm
 ):
     """FMI 2 ``Feedthrough`` may not be re-read after a set but can get and set its state: its step is
     repeated from the saved state until the loop converges. FMI 3 ``Feedthrough`` has Event Mode: the loop
     is iterated in it. Either way u = r/3 at every communication point but the event's (where only ctrl
-    is refreshed at once): 0.5, then 1.0 from 0.6 s. The same in a worker process (``isolate: true``)."""
+    is refreshed at once): 0.5, then 1.0 from 0.6 s. The same in a worker process (``isolate: true``), and
+    with Jacobi (which re-solves the loop at every point too: the same values)."""
     fmu = f"reference-fmus-fmi{version}/Feedthrough.fmu"
-    scenario = _p_loop(thirdparty, tmp_path, fmu, FT_IN, FT_OUT, isolate)
+    scenario = _p_loop(thirdparty, tmp_path, fmu, FT_IN, FT_OUT, isolate, algorithm)
     code, plan, err = _run(capsys, str(scenario), "--plan", "--fmu-dir", str(fmu_dir))
     assert code == 0, err
+    assert ("(Jacobi)" in plan) == (algorithm == "jacobi")
     if version == 2:
         assert "repeating the step of x from its saved state" in plan
     else:

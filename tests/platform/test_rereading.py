@@ -174,17 +174,22 @@ def test_a_multi_rate_fmu_repeats_its_step_only_where_its_step_ends(tmp_path):
 
 
 class _Fmi3Stub:
-    """The fmpy FMU3Slave calls FmuInstance makes around a step, recorded; doStep reports an event."""
+    """The FMI 3 calls FmuInstance makes around a step, recorded: fmi3DoStep as the C function the loop calls
+    (its four results written through the references it is given) reporting an event, and the fmpy
+    FMU3Slave methods of the event iteration."""
 
-    def __init__(self, updates: list[tuple[bool, bool]]):
+    def __init__(self, updates: list[tuple[bool, bool]], flags: tuple):
         self.calls: list[str] = []
         self.updates = list(updates)  # (discreteStatesNeedUpdate, terminateSimulation) per call
+        self.flags = flags  # eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime
 
-    def doStep(self, t, h):  # fmpy FMU3Slave names
+    def do_step(self, component, t, h, no_set_prior, *results):  # fmi3DoStep's signature
         self.calls.append("doStep")
-        return True, False, False, t + h  # eventHandlingNeeded, terminate, earlyReturn, lastSuccessfulTime
+        event, terminate, early, last = self.flags
+        event.value, terminate.value, early.value, last.value = True, False, False, t + h
+        return 0  # fmi3OK
 
-    def enterEventMode(self):
+    def enterEventMode(self):  # fmpy FMU3Slave names
         self.calls.append("enterEventMode")
 
     def updateDiscreteStates(self):
@@ -197,6 +202,7 @@ class _Fmi3Stub:
 
 
 def _stub_instance(updates: list[tuple[bool, bool]], event_mode: bool):
+    import ctypes
     from types import SimpleNamespace
 
     from biouuv.cosim.fmu import FmuInstance
@@ -206,17 +212,35 @@ def _stub_instance(updates: list[tuple[bool, bool]], event_mode: bool):
     inst.name, inst.log, inst.log_total, inst.time = "x", [], 0, None
     inst.dead = inst.fatal = False
     inst.event_mode = event_mode
-    inst._raw_do_step = None
-    inst.fmu = _Fmi3Stub(updates)
+    flags = inst._step_flags = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
+    inst._step_refs = tuple(ctypes.byref(flag) for flag in flags)
+    inst.fmu = _Fmi3Stub(updates, flags)
+    inst._raw_do_step, inst._raw_do_step3, inst._component = None, inst.fmu.do_step, None
     return inst
 
 
-def test_a_step_that_needs_event_handling_is_followed_by_the_event_iteration():
+def _stepper(inst, path: str):
+    """``inst``'s step as the loop takes it: FmuInstance.do_step (Jacobi, multi-rate, wrapped instances),
+    or a bound node's own call of the C function (Gauss-Seidel single-rate, ``Node.advance``)."""
+    from biouuv.cosim.layout import Node, new_values
+
+    if path == "do_step":
+        return inst.do_step
+    node = Node("x", inst, 1, None, 0, 0, [], None, 0, 0, [])
+    buffer = new_values([0.0])
+    node.bind(buffer)
+    assert node.advance is not Node.advance.__get__(node)  # the bound closure, not the generic advance
+    return lambda t, h: node.advance(t, h, buffer)
+
+
+@pytest.mark.parametrize("path", ["do_step", "bound-advance"])
+def test_a_step_that_needs_event_handling_is_followed_by_the_event_iteration(path):
     """fmi3DoStep with eventHandlingNeeded (eventModeUsed): fmi3EnterEventMode, fmi3UpdateDiscreteStates
     until discreteStatesNeedUpdate is false, fmi3EnterStepMode; a terminateSimulation there is the step's
-    termination request. Without eventModeUsed the flag is ignored (the FMU handles its events itself)."""
+    termination request. Without eventModeUsed the flag is ignored (the FMU handles its events itself).
+    The same whichever way the step was taken."""
     inst = _stub_instance([(True, False), (False, False)], event_mode=True)
-    assert inst.do_step(0.0, 0.1) is None and inst.time == pytest.approx(0.1)
+    assert _stepper(inst, path)(0.0, 0.1) is None and inst.time == pytest.approx(0.1)
     assert inst.fmu.calls == [
         "doStep",
         "enterEventMode",
@@ -225,8 +249,9 @@ def test_a_step_that_needs_event_handling_is_followed_by_the_event_iteration():
         "enterStepMode",
     ]
     inst = _stub_instance([(False, True)], event_mode=True)
-    request = inst.do_step(0.0, 0.1)
+    request = _stepper(inst, path)(0.0, 0.1)
     assert "asked to end the simulation: fmi3UpdateDiscreteStates returned terminateSimulation = true" in request
     assert inst.fmu.calls[-1] == "enterStepMode"
     inst = _stub_instance([], event_mode=False)
-    assert inst.do_step(0.0, 0.1) is None and inst.fmu.calls == ["doStep"]
+    assert _stepper(inst, path)(0.0, 0.1) is None and inst.fmu.calls == ["doStep"]
+    assert inst.time == pytest.approx(0.1)

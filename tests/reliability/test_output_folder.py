@@ -11,6 +11,7 @@ import errno
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -110,7 +111,18 @@ def test_plots_are_written_where_they_are_listed(fmu_dir, tmp_path):
 
 
 # ---- defect 5: one run per output folder ---------------------------------------------------------------
-def _start_long_run(path: Path, out: Path) -> subprocess.Popen:
+def _blocking_scenario(tmp_path: Path) -> Path:
+    """The demo with a component whose step blocks from t = 0.05 s until the run is signalled or killed
+    (FaultInjector ``hang``): a run that cannot end by itself, however fast the master steps."""
+    ctrl = "  ctrl:  {fmu: PidController, parameters: {kp: 20.0}}\n"
+    block = "  block: {fmu: FaultInjector, parameters: {fault: hang, fail_time: 0.05}, start: {u: 1.0}}\n"
+    assert ctrl in SCENARIO
+    path = tmp_path / "blocking.yaml"
+    path.write_text(SCENARIO.replace("STOP", "1.0").replace(ctrl, ctrl + block))
+    return path
+
+
+def _start_blocked_run(path: Path, out: Path) -> subprocess.Popen:
     """``biouuv run`` in the background, returned once it has begun writing ``out/results.csv``."""
     run = subprocess.Popen(
         [sys.executable, "-m", "biouuv", "run", str(path), "--out", str(out), "--no-plot", "--no-build"],
@@ -126,18 +138,21 @@ def _start_long_run(path: Path, out: Path) -> subprocess.Popen:
 
 
 def test_a_second_run_on_a_locked_folder_is_refused(fmu_dir, tmp_path):
+    """A run holds its folder until it ends: a second run on it is refused naming the first's pid (exit 2),
+    and leaves the first run's results and summary alone; once the first run is gone the folder is free.
+    The first run blocks inside a step, so it is certainly still going when the second one starts."""
     out = tmp_path / "out"
-    path = _scenario(tmp_path, stop=20.0)
-    first = _start_long_run(path, out)
+    first = _start_blocked_run(_blocking_scenario(tmp_path), out)
     try:
-        second = cli("run", str(path), "--out", str(out), "--no-plot", "--no-build", "--no-progress")
+        second = cli("run", str(_scenario(tmp_path)), "--out", str(out), "--no-plot", "--no-build", "--no-progress")
         assert_clean_error(second, 2, "is in use by another run", f"pid {first.pid}")
-        assert first.poll() is None, "the first run ended too early for the test"
+        assert first.poll() is None, first.communicate()
     finally:
-        first.send_signal(2)
-        first.communicate(timeout=60)
+        first.send_signal(signal.SIGINT)
+        _, stderr = first.communicate(timeout=60)
+    assert first.returncode == 130, stderr  # interrupted inside the blocked step
     summary = summary_of(out)
-    assert summary["status"] in ("ok", "interrupted")  # the first run's own outcome, untouched by the second
+    assert summary["status"] == "interrupted"  # the first run's own outcome, untouched by the second
     rows = _whole_rows(out / "results.csv")
     assert rows == summary["rows"]
     assert (out / "results.csv").read_bytes().count(b"\0") == 0
@@ -147,11 +162,13 @@ def test_a_second_run_on_a_locked_folder_is_refused(fmu_dir, tmp_path):
 
 
 def test_the_lock_of_a_killed_run_does_not_block(fmu_dir, tmp_path):
+    """A run killed (SIGKILL: no clean-up at all) while it holds its folder does not lock it for good."""
     out = tmp_path / "out"
-    path = _scenario(tmp_path, stop=20.0)
-    first = _start_long_run(path, out)
+    first = _start_blocked_run(_blocking_scenario(tmp_path), out)
+    assert first.poll() is None, first.communicate()
     first.kill()
     first.communicate()
+    assert first.returncode == -signal.SIGKILL  # killed while holding the folder, not ended by itself
     again = cli("run", str(_scenario(tmp_path)), "--out", str(out), "--no-plot", "--no-build", "--no-progress")
     assert again.returncode == 0, again.stderr
 

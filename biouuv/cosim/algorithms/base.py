@@ -93,7 +93,7 @@ class Algorithm:
         self._restep = frozenset(name for name in plan.restep if name in in_loops)
         for node in self.loop_nodes:
             if node.name in self._restep:
-                node.instance = Restepping(node.instance)
+                node.wrap_instance(Restepping)
 
     def step(self, n: int, t: float, values: list[float]) -> str | None:
         """Take base step ``n`` from ``t`` to ``t + h``: set inputs, step, read outputs. Returns the first
