@@ -27,11 +27,17 @@ def _write(folder: Path, scenario: dict) -> Path:
     return path
 
 
-@pytest.mark.parametrize("refresh", [None, False], ids=["event-mode", "opted-out"])
-def test_an_event_reaches_through_an_fmi3_fmu_in_event_mode(c_fixtures, fmu_dir, tmp_path, capsys, refresh):
+@pytest.mark.parametrize(
+    ("refresh", "algorithm"),
+    [(None, "gauss-seidel"), (False, "gauss-seidel"), (None, "jacobi"), (False, "jacobi")],
+    ids=["event-mode", "opted-out", "event-mode-jacobi", "opted-out-jacobi"],
+)
+def test_an_event_reaches_through_an_fmi3_fmu_in_event_mode(c_fixtures, fmu_dir, tmp_path, capsys, refresh, algorithm):
     """g.u is set from 0 to 1 at t = 0.5 s; g.y = 2·g.u feeds ctrl (ours: u = kp·(setpoint − y) = −y with
-    kp = 1, setpoint 0). In Event Mode g.y = 2 and ctrl.u = −2 at the event point itself; opted out
-    (``refresh_outputs: false``) g is not re-read and both change one step later."""
+    kp = 1, setpoint 0). In Event Mode g.y = 2 and ctrl.u = −2 at the event point itself, whatever the
+    algorithm (the refresh is the same); opted out (``refresh_outputs: false``) g is not re-read and g.y
+    changes one step later, ctrl.u with it under Gauss-Seidel (g steps first) and one step after that
+    under Jacobi (ctrl steps from the value at the start of the step)."""
     g: dict = {"fmu": str(c_fixtures["HeldGain3"]), "parameters": {"K": 2.0}}
     if refresh is not None:
         g["refresh_outputs"] = refresh
@@ -39,7 +45,7 @@ def test_an_event_reaches_through_an_fmi3_fmu_in_event_mode(c_fixtures, fmu_dir,
         tmp_path,
         {
             "name": "held_chain",
-            "experiment": {"stop": 1.0, "step": 0.1},
+            "experiment": {"stop": 1.0, "step": 0.1, "algorithm": algorithm},
             "components": {"ctrl": {"fmu": "PidController", "parameters": {"kp": 1.0}}, "g": g},
             "connections": ["g.y -> ctrl.y"],
             "record": ["g.y", "ctrl.u"],
@@ -56,12 +62,19 @@ def test_an_event_reaches_through_an_fmi3_fmu_in_event_mode(c_fixtures, fmu_dir,
     assert code == 0, err
     r = read_results(tmp_path / "out" / "results.csv")
     switch = 5 if refresh is None else 6
+    late = 1 if refresh is False and algorithm == "jacobi" else 0
     np.testing.assert_array_equal(r["g.y"], np.where(np.arange(11) >= switch, 2.0, 0.0))
-    np.testing.assert_array_equal(r["ctrl.u"], -r["g.y"])
+    np.testing.assert_array_equal(r["ctrl.u"], np.where(np.arange(11) >= switch + late, -2.0, 0.0))
 
 
-@pytest.mark.parametrize("isolate", [False, True], ids=["in-process", "isolated"])
-def test_a_loop_through_an_fmi3_fmu_is_iterated_in_event_mode(c_fixtures, fmu_dir, tmp_path, capsys, isolate):
+@pytest.mark.parametrize(
+    ("isolate", "algorithm"),
+    [(False, "gauss-seidel"), (True, "gauss-seidel"), (False, "jacobi")],
+    ids=["in-process", "isolated", "in-process-jacobi"],
+)
+def test_a_loop_through_an_fmi3_fmu_is_iterated_in_event_mode(
+    c_fixtures, fmu_dir, tmp_path, capsys, isolate, algorithm
+):
     """ctrl (ours, u = 0.5·(r − y)) and g (y = u) in a real algebraic loop: iterated in g's Event Mode at every
     communication point, u = r/3 — 0.5 for r = 1.5, then 1.0 from the point after the event that sets
     r = 3 at 0.5 s. (Re-read in Step Mode, g would answer its held y and the loop would stall one step
@@ -73,7 +86,13 @@ def test_a_loop_through_an_fmi3_fmu_is_iterated_in_event_mode(c_fixtures, fmu_di
         tmp_path,
         {
             "name": "held_loop",
-            "experiment": {"stop": 1.0, "step": 0.1, "tolerance": 1e-12, "max_iterations": 200},
+            "experiment": {
+                "stop": 1.0,
+                "step": 0.1,
+                "algorithm": algorithm,
+                "tolerance": 1e-12,
+                "max_iterations": 200,
+            },
             "components": {
                 "ctrl": {"fmu": "PidController", "parameters": {"kp": 0.5}, "start": {"setpoint": 1.5}},
                 "g": g,
