@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
 from biouuv.cosim.failure import NonFiniteOutputError
-from biouuv.cosim.layout import AllFinite, Layout, Node, build_nodes, lay_out, nonfinite_output
+from biouuv.cosim.layout import Layout, Node, Values, build_nodes, lay_out, new_values, nonfinite_output
 from biouuv.cosim.observers import NEVER, Observer, Scheduled
 
 if TYPE_CHECKING:
@@ -36,7 +36,7 @@ class Execution:
         self.layout: Layout = lay_out(system)
         self.instances: dict[str, Any] = {}
         self.nodes: dict[str, Node] = {}
-        self.values: list[float] = []
+        self.values: Values = new_values([])
         self.algorithm: Algorithm | None = None
         self.observers: list[Observer] = []
         self.manipulators: list[Manipulator] = []
@@ -59,8 +59,8 @@ class Execution:
             inst = self.make_instance(comp)
             self.instances[name] = inst  # before instantiating: freed whatever happens next
             inst.instantiate()
-        self.values = list(self.layout.initial)
-        self.nodes = build_nodes(system, self.layout, self.instances)
+        self.values = new_values(self.layout.initial)
+        self.nodes = build_nodes(system, self.layout, self.instances, self.values)
         self.algorithm = ALGORITHMS[exp.algorithm](self.nodes, system.plan, exp.step, exp.tolerance, exp.max_iterations)
         for name, comp in system.components.items():
             inst = self.instances[name]
@@ -89,7 +89,7 @@ class Execution:
         values = self.values
         step = self.algorithm.step
         solve = self.algorithm.solve_loops if self.algorithm.loop_nodes else None
-        finite = AllFinite(values, self.layout.n_outputs)
+        n_outputs = self.layout.n_outputs  # values[:n_outputs] are all finite iff their sum is
         act = partial(_call_due, self.manipulators)  # manipulators first: what they change at t is recorded at t
         observe = partial(_call_due, self.observers)
         next_act = act(0, start)
@@ -100,7 +100,8 @@ class Execution:
             request = step(n, start + n * h, values)
             if solve is not None:
                 request = solve(values, start + (n + 1) * h) or request
-            if not finite():
+            total = sum(values[:n_outputs])
+            if total - total != 0.0:
                 self._stop_on_nonfinite(start + (n + 1) * h)
             done = self.steps_done = n + 1
             if request is not None:  # an FMU asked to end here: the point is complete, record it and stop
