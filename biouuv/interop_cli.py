@@ -28,6 +28,7 @@ def _options(args: argparse.Namespace) -> Any:
         plot=False,
         progress=False,
         build=not args.no_build,
+        native=getattr(args, "native", False),
     )
 
 
@@ -102,7 +103,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             extra += [flag, str(value)]
     if args.no_build:
         extra.append("--no-build")
-    out = Path(args.out) if args.out else Path("results") / f"sweep_{scenario.name}"
+    if args.native:
+        extra.append("--native")
+    default = f"sweep_{scenario.name}" + ("_native" if args.native else "")
+    out = Path(args.out) if args.out else Path("results") / default
     result = run_sweep(
         args.scenario,
         runs,
@@ -113,7 +117,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         timeout=args.timeout,
         progress=False if args.no_progress else None,
         plot=not args.no_plot,
-        definition={"kind": kind, "params": args.param, "samples": args.samples, "seed": args.seed, "set": args.set},
+        definition={
+            "kind": kind,
+            "params": args.param,
+            "samples": args.samples,
+            "seed": args.seed,
+            "set": args.set,
+            "native": args.native,
+        },
     )
     c = result.counts
     print(
@@ -133,6 +144,14 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--step", type=float, help="base communication step [s]")
 
 
+def _native_option(p: argparse.ArgumentParser, text: str) -> None:
+    p.add_argument(
+        "--native",
+        action="store_true",
+        help=text + "; a component without a native twin is an error naming it (built when missing or stale)",
+    )
+
+
 def register(subparsers: Any) -> None:
     """Add ``export-ssp``, ``export-fmu`` and ``sweep`` to ``biouuv``'s subcommands."""
     from biouuv.cli import add_algorithm_option
@@ -141,6 +160,7 @@ def register(subparsers: Any) -> None:
     _common(p)
     p.add_argument("-o", "--output", required=True, metavar="FILE.ssp")
     add_algorithm_option(p, "recorded in the biouuv annotation")
+    _native_option(p, "carry the native (C, no Python) twins from fmus/native/ instead of the pythonfmu FMUs")
     p.set_defaults(func=_cmd_export_ssp)
 
     p = subparsers.add_parser("export-fmu", help="write a whole scenario as one container FMU (FMI 2.0 CS)")
@@ -163,9 +183,10 @@ def register(subparsers: Any) -> None:
     p.add_argument("--seed", type=int, help="Monte Carlo: random seed")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler of your cluster (default: a local one)")
     p.add_argument("--workers", type=int, default=2, help="local cluster: worker processes (default 2)")
-    p.add_argument("--out", help="output folder (default: results/sweep_<scenario name>/)")
+    p.add_argument("--out", help="output folder (default: results/sweep_<scenario name>[_native]/)")
     add_algorithm_option(p)
     p.add_argument("--timeout", type=float, help="seconds after which a run is killed and marked failed")
+    _native_option(p, "every run uses the native (C, no Python) twins (biouuv run --native)")
     p.add_argument("--no-plot", action="store_true")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_sweep)
