@@ -116,3 +116,27 @@ def test_libcosim_runs_native_ssp_without_python(fmu_dir: Path, native_fmus: dic
     assert failed.returncode != 0, "the pythonfmu archive ran with its Python packages blocked"
     assert not (tmp_path / "py.csv").exists()
     assert "blocked in this test: numpy" in failed.stdout + failed.stderr  # it failed for want of Python packages
+
+
+def test_sweep_native_runs_the_native_fmus(native_fmus: dict[str, Path], tmp_path: Path) -> None:
+    """biouuv sweep --native: every run's summary names the native FMUs' SHA-256, and the swept parameter
+    reached the native controller (the two runs end differently)."""
+    import json
+
+    out = tmp_path / "sweep"
+    r = run_cli(
+        "sweep", str(SCENARIOS / "vcuuv_tracking.yaml"), "--native", "--param", "ctrl.model_error=0.75:1.25",
+        "--samples", "2", "--seed", "1", "--stop-time", "0.05", "--workers", "1", "--out", str(out), "--no-plot",
+        "--no-progress",
+    )  # fmt: skip
+    assert r.returncode in (0, 1), r.stdout + r.stderr  # 1: the mean-thrust check (from 3 s) has no sample
+    assert "0 failed" in r.stdout, r.stdout
+    digests = {name: hashlib.sha256(path.read_bytes()).hexdigest() for name, path in native_fmus.items()}
+    fmu_of = {"traj": "TailTrajectory", "plant": "TailPlant", "hydro": "TailHydrodynamics", "ctrl": "TailController"}
+    last_rows = []
+    for run in sorted((out / "runs").iterdir()):
+        summary = json.loads((run / "summary.json").read_text())
+        assert summary["sha256"]["fmus"] == {inst: digests[name] for inst, name in fmu_of.items()}
+        last_rows.append((run / "results.csv").read_text().splitlines()[-1])
+    assert len(last_rows) == 2 and last_rows[0] != last_rows[1]
+    assert json.loads((out / "sweep.json").read_text())["native"] is True
