@@ -101,8 +101,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     ):
         if value is not None:
             extra += [flag, str(value)]
-    if args.no_build:
-        extra.append("--no-build")
+    # the check above built every stale FMU of the scenario: the runs use them as they are (no up-to-date check
+    # and no import of components/ per run, and no two workers rebuilding the same FMU)
+    extra.append("--no-build")
     if args.native:
         extra.append("--native")
     default = f"sweep_{scenario.name}" + ("_native" if args.native else "")

@@ -62,6 +62,12 @@ def resolve_fmu_paths(
                 raise scenario.error(missing_file(path, "FMU file"), comp.line, key)
             paths[name] = path.resolve()
             continue
+        path = fmu_dir / "native" / f"{ref}.fmu" if native else fmu_dir / f"{ref}.fmu"
+        if not build and _is_file(path) and (not native or ref in NATIVE_COMPONENTS):
+            # --no-build and the file is there: components/ need not be imported (about a second, most of a
+            # short run's start-up, e.g. each run of a sweep)
+            paths[name] = path
+            continue
         if components is None:
             try:
                 components = discover_components()
