@@ -164,7 +164,6 @@ def register(subparsers: Any) -> None:
         "--native", action="store_true", help="package the native twins (fmus/native/) of the named components"
     )
     add_algorithm_option(p, "recorded in the biouuv annotation")
-    _native_option(p, "carry the native (C, no Python) twins from fmus/native/ instead of the pythonfmu FMUs")
     p.set_defaults(func=_cmd_export_ssp)
 
     p = subparsers.add_parser("export-fmu", help="write a whole scenario as one container FMU (FMI 2.0 CS)")

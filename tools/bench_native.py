@@ -5,7 +5,7 @@
 
 1. ``scenarios`` — ``vcuuv_tracking`` and ``nrl_depth_step`` (each whole, at its own step) run by our master with
    the pythonfmu FMUs and with their native twins (``biouuv run --native``), alternating, in this process: the
-   real-time factor (simulated s per wall s of stepping, bind and initialisation excluded) of each and their
+   real-time factor (simulated s per wall s of stepping, bind and initialisation excluded) of each and the
    ratio (issue 18's gate: native ≥ 15× faster; target ≥ 50× real time), beside the scenario's monolithic
    reference in Python (``components/tail/reference.py``, ``components/nrl/reference.py``), run in the same
    rotation. A scenario with a component that has no native twin is skipped with a note naming it.
@@ -17,9 +17,9 @@
    alternating: the wall time of the whole command (cluster start-up included), and whether the two flavours
    gave the same check values in every run.
 
-Every figure is the median of the repeats; each ratio compares runs made alternately, so a busy machine slows
-both flavours. The load average (``os.getloadavg``) is printed before and after each section. Not a test:
-nothing here asserts a time.
+Every figure is the median of the repeats; each ratio is the median of the ratios of the runs made side by side
+(alternately), so a busy machine slows both flavours. The load average (``os.getloadavg``) is printed before and
+after each section. Not a test: nothing here asserts a time.
 """
 
 from __future__ import annotations
@@ -50,6 +50,11 @@ def load() -> list[float]:
 
 def median(values: list[float]) -> float:
     return statistics.median(values) if values else float("nan")
+
+
+def pair_ratio(slow: list[float], fast: list[float]) -> float:
+    """The median of the ratios of the runs made side by side (robust to a load that changes between pairs)."""
+    return median([a / b for a, b in zip(slow, fast, strict=True)])
 
 
 def alternate(repeat: int, cases: dict[str, Callable[[], float]]) -> dict[str, list[float]]:
@@ -150,7 +155,7 @@ def bench_scenarios(names: list[str], repeat: int) -> list[dict]:
             "native_step_s": c,
             "pythonfmu_rtf": stop / py,
             "native_rtf": stop / c,
-            "speedup": py / c,
+            "speedup": pair_ratio(times["pythonfmu"], times["native"]),
             "runs": times,
             "load_before": before,
             "load_after": load(),
@@ -211,7 +216,7 @@ def bench_libcosim(names: list[str], repeat: int, tmp: Path) -> list[dict]:
                 "native_step_s": c,
                 "pythonfmu_rtf": stop / py,
                 "native_rtf": stop / c,
-                "speedup": py / c,
+                "speedup": pair_ratio(times["pythonfmu"], times["native"]),
                 "runs": times,
                 "load_before": before,
                 "load_after": load(),
@@ -253,7 +258,7 @@ def bench_sweep(repeat: int, samples: int, workers: int, tmp: Path) -> list[dict
             "study": f"vcuuv_tracking, ctrl.model_error U[0.75, 1.25], seed 1, {samples} runs, {workers} workers",
             "pythonfmu_wall_s": py,
             "native_wall_s": c,
-            "speedup": py / c,
+            "speedup": pair_ratio(walls["pythonfmu"], walls["native"]),
             "same_check_values": same,
             "runs": walls,
             "load_before": before,
@@ -280,52 +285,51 @@ def machine() -> dict:
     }
 
 
-def _fmt(x: float, unit: str = "") -> str:
-    return f"{x:.3g}{unit}" if x == x else "-"
-
-
 def report(result: dict) -> str:
     m = result["machine"]
     lines = [
         f"machine: {m['nproc']} CPU(s), {m['cpu']}, Python {m['python']}, {m['date']}, load {m['load']}",
-        f"medians of {result['repeat']} alternating runs (sweep: {result['sweep_repeat']})",
+        f"medians of {result['repeat']} alternating runs (sweep: {result['sweep_repeat']}); rtf = simulated s / wall s",
     ]
     for section, title in (
-        ("scenarios", "1. our master, stepping (real-time factor = simulated s / wall s)"),
-        ("libcosim", "2. OSP libcosim on the exported SSP (libcosim's stepping)"),
+        (
+            "scenarios",
+            f"1. our master, stepping (gate: native ≥ {GATE:g}× faster; target: native ≥ {TARGET:g}× real time)",
+        ),
+        ("libcosim", "2. OSP libcosim on the exported SSP (libcosim's stepping; native: clean environment)"),
     ):
         if section not in result:
             continue
-        lines += ["", title]
-        head = f"{'scenario':<16} {'pythonfmu':>18} {'native':>18} {'native/pythonfmu':>17}"
+        head = f"{'scenario':<22}{'pythonfmu s':>12}{'rtf':>7}{'native s':>10}{'rtf':>7}{'ratio':>8}"
         if section == "scenarios":
-            head += f" {'monolithic (Python)':>20}  gate ≥{GATE:g}×, target ≥{TARGET:g}× real time"
-        lines += [head + "   load", "-" * len(head)]
+            head += f"{'monolithic s':>14}{'rtf':>7}  {'gate':<5}{'target':<8}"
+        head += "  load (1 min)"
+        lines += ["", title, head, "-" * len(head)]
         for row in result[section]:
             if "note" in row:
-                lines.append(f"{row['scenario']:<16} {row['note']}")
+                lines.append(f"{row['scenario']:<22}{row['note']}")
                 continue
             text = (
-                f"{row['scenario']:<16} {row['pythonfmu_step_s']:7.2f} s {row['pythonfmu_rtf']:6.2f}× "
-                f"{row['native_step_s']:7.3f} s {row['native_rtf']:6.1f}× {row['speedup']:15.1f}×"
+                f"{row['scenario']:<22}{row['pythonfmu_step_s']:12.2f}{row['pythonfmu_rtf']:7.2f}"
+                f"{row['native_step_s']:10.3f}{row['native_rtf']:7.1f}{row['speedup']:7.1f}×"
             )
             if section == "scenarios":
                 if "monolithic_s" in row:
-                    text += f" {row['monolithic_s']:9.2f} s {row['monolithic_rtf']:6.2f}×"
+                    text += f"{row['monolithic_s']:14.2f}{row['monolithic_rtf']:7.2f}"
                 else:
-                    text += f" {'-':>20}"
+                    text += f"{'-':>14}{'-':>7}"
                 gate = "pass" if row["speedup"] >= GATE else "FAIL"
                 target = "met" if row["native_rtf"] >= TARGET else "not met"
-                text += f"  gate {gate}, target {target}"
-            lines.append(text + f"   {row['load_before'][0]:.1f}→{row['load_after'][0]:.1f}")
+                text += f"  {gate:<5}{target:<8}"
+            lines.append(text + f"  {row['load_before'][0]:.1f} → {row['load_after'][0]:.1f}")
     if "sweep" in result:
-        lines += ["", "3. Monte Carlo study, biouuv sweep on a local Dask cluster (wall time of the whole command)"]
+        lines += ["", "3. Monte Carlo study: biouuv sweep on a local Dask cluster (wall time of the whole command)"]
         for row in result["sweep"]:
             lines += [
                 f"{row['study']}",
                 f"  pythonfmu {row['pythonfmu_wall_s']:.1f} s, native {row['native_wall_s']:.1f} s: "
-                f"{row['speedup']:.1f}× faster; same check values in every run: {row['same_check_values']}   "
-                f"load {row['load_before'][0]:.1f}→{row['load_after'][0]:.1f}",
+                f"{row['speedup']:.1f}× faster; same check values in every run: {row['same_check_values']}; "
+                f"load {row['load_before'][0]:.1f} → {row['load_after'][0]:.1f}",
             ]
     return "\n".join(lines)
 
@@ -337,7 +341,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=32)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated subset of {', '.join(SECTIONS)}")
-    parser.add_argument("--scenario", action="append", choices=SCENARIOS, help="default: both")
+    parser.add_argument(
+        "--scenario", action="append", metavar="NAME", help=f"scenarios/NAME.yaml (default: {', '.join(SCENARIOS)})"
+    )
     parser.add_argument("--json", type=Path, help="also write the figures (and every run's time) here")
     args = parser.parse_args(argv)
     only = [s.strip() for s in args.only.split(",") if s.strip()]
@@ -345,6 +351,9 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         parser.error(f"--only: unknown section(s) {', '.join(unknown)} (known: {', '.join(SECTIONS)})")
     names = args.scenario or list(SCENARIOS)
+    for name in names:
+        if not (ROOT / "scenarios" / f"{name}.yaml").is_file():
+            parser.error(f"--scenario {name}: no scenarios/{name}.yaml")
     result: dict = {"machine": machine(), "repeat": args.repeat, "sweep_repeat": args.sweep_repeat}
     print(f"load {result['machine']['load']}; sections: {', '.join(only)}", file=sys.stderr)
     with tempfile.TemporaryDirectory(prefix="bench_native_") as tmp:
