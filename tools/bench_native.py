@@ -359,8 +359,10 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="bench_native_") as tmp:
         if "scenarios" in only:
             result["scenarios"] = bench_scenarios(names, args.repeat)
+            print(f"scenarios done, load {load()}", file=sys.stderr)
         if "libcosim" in only:
             result["libcosim"] = bench_libcosim(names, args.repeat, Path(tmp))
+            print(f"libcosim done, load {load()}", file=sys.stderr)
         if "sweep" in only:
             result["sweep"] = bench_sweep(args.sweep_repeat, args.samples, args.workers, Path(tmp))
     result["load_end"] = load()
