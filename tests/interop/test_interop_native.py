@@ -42,9 +42,7 @@ runpy.run_path(sys.argv[0], run_name="__main__")
 
 def clean_env(home: Path) -> dict[str, str]:
     """A minimal environment: no LD_PRELOAD, no PYTHONPATH, nothing of the caller's."""
-    env = {"PATH": "/usr/bin:/bin", "HOME": str(home), "LANG": "C.UTF-8"}
-    assert "LD_PRELOAD" not in env and "PYTHONPATH" not in env
-    return env
+    return {"PATH": "/usr/bin:/bin", "HOME": str(home), "LANG": "C.UTF-8"}
 
 
 def libcosim_blocked(ssp: Path, out: Path, record: list[str], cwd: Path) -> subprocess.CompletedProcess:
