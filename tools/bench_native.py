@@ -7,8 +7,9 @@
    the pythonfmu FMUs and with their native twins (``biouuv run --native``), alternating, in this process: the
    real-time factor (simulated s per wall s of stepping, bind and initialisation excluded) of each and the
    ratio (issue 18's gate: native ≥ 15× faster; target ≥ 50× real time), beside the scenario's monolithic
-   reference in Python (``components/tail/reference.py``, ``components/nrl/reference.py``), run in the same
-   rotation. A scenario with a component that has no native twin is skipped with a note naming it.
+   reference in Python (``components/tail/reference.py``, ``components/nrl/reference.py``), and the native run of
+   the scenario recording nothing (what the master costs without writing results), in the same rotation. A
+   scenario with a component that has no native twin is skipped with a note naming it.
 2. ``libcosim`` — OSP libcosim (libcosimpy) running the SSP of the same scenario exported with
    ``biouuv export-ssp --native`` (a clean environment: no ``LD_PRELOAD``, no ``PYTHONPATH``), alternating with
    the pythonfmu SSP: libcosim's own stepping time (``tools/libcosim_run.py --json``), every output recorded.
@@ -75,14 +76,18 @@ def missing_twins(name: str) -> list[str]:
     return sorted({c.fmu for c in scenario.components.values() if c.fmu not in NATIVE_COMPONENTS})
 
 
-def run_master(name: str, native: bool) -> float:
-    """Stepping seconds of one run of our master (no plots, no progress bar, results in a scratch folder)."""
+def run_master(name: str, native: bool, record: bool = True) -> float:
+    """Stepping seconds of one run of our master (no plots, no progress bar, results in a scratch folder);
+    ``record=False``: the same scenario recording nothing (no checks), the master's cost without results."""
     from biouuv.cosim.engine import RunOptions, bind_scenario, run_bound
     from biouuv.scenario import load_scenario
 
+    scenario = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+    if not record:
+        scenario.record, scenario.checks, scenario.plots = [], [], []
     with tempfile.TemporaryDirectory() as out:
         options = RunOptions(out_dir=Path(out), plot=False, progress=False, native=native)
-        result = run_bound(bind_scenario(load_scenario(ROOT / "scenarios" / f"{name}.yaml"), options), options)
+        result = run_bound(bind_scenario(scenario, options), options)
         if result.status not in ("ok", "check_failed"):
             raise RuntimeError(f"{name} ({'native' if native else 'pythonfmu'}): {result.summary['error']}")
         return result.summary["timing"]["step_s"]
@@ -141,7 +146,11 @@ def bench_scenarios(names: list[str], repeat: int) -> list[dict]:
             continue
         stop = load_scenario(ROOT / "scenarios" / f"{name}.yaml").stop
         run_master(name, False), run_master(name, True)  # build what is stale, warm both paths (not timed)
-        cases = {"pythonfmu": lambda n=name: run_master(n, False), "native": lambda n=name: run_master(n, True)}
+        cases = {
+            "pythonfmu": lambda n=name: run_master(n, False),
+            "native": lambda n=name: run_master(n, True),
+            "native_unrecorded": lambda n=name: run_master(n, True, record=False),
+        }
         mono = monolithic(name, stop)
         if mono is not None:
             cases["monolithic"] = mono
@@ -156,6 +165,8 @@ def bench_scenarios(names: list[str], repeat: int) -> list[dict]:
             "pythonfmu_rtf": stop / py,
             "native_rtf": stop / c,
             "speedup": pair_ratio(times["pythonfmu"], times["native"]),
+            "native_unrecorded_step_s": median(times["native_unrecorded"]),
+            "native_unrecorded_rtf": stop / median(times["native_unrecorded"]),
             "runs": times,
             "load_before": before,
             "load_after": load(),
@@ -322,6 +333,11 @@ def report(result: dict) -> str:
                 target = "met" if row["native_rtf"] >= TARGET else "not met"
                 text += f"  {gate:<5}{target:<8}"
             lines.append(text + f"  {row['load_before'][0]:.1f} → {row['load_after'][0]:.1f}")
+            if "native_unrecorded_step_s" in row:
+                lines.append(
+                    f"{'':<22}native recording nothing (no checks): {row['native_unrecorded_step_s']:.3f} s, "
+                    f"{row['native_unrecorded_rtf']:.1f}× real time"
+                )
     if "sweep" in result:
         lines += ["", "3. Monte Carlo study: biouuv sweep on a local Dask cluster (wall time of the whole command)"]
         for row in result["sweep"]:
