@@ -101,9 +101,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     ):
         if value is not None:
             extra += [flag, str(value)]
-    if args.no_build:
-        extra.append("--no-build")
-    out = Path(args.out) if args.out else Path("results") / f"sweep_{scenario.name}"
+    # the check above built every stale FMU of the scenario: the runs use them as they are (no up-to-date check
+    # and no import of components/ per run, and no two workers rebuilding the same FMU)
+    extra.append("--no-build")
+    if args.native:
+        extra.append("--native")
+    default = f"sweep_{scenario.name}" + ("_native" if args.native else "")
+    out = Path(args.out) if args.out else Path("results") / default
     result = run_sweep(
         args.scenario,
         runs,
@@ -114,7 +118,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         timeout=args.timeout,
         progress=False if args.no_progress else None,
         plot=not args.no_plot,
-        definition={"kind": kind, "params": args.param, "samples": args.samples, "seed": args.seed, "set": args.set},
+        definition={
+            "kind": kind,
+            "params": args.param,
+            "samples": args.samples,
+            "seed": args.seed,
+            "set": args.set,
+            "native": args.native,
+        },
     )
     c = result.counts
     print(
@@ -132,6 +143,14 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-build", action="store_true", help="do not rebuild stale component FMUs")
     p.add_argument("--stop-time", type=float)
     p.add_argument("--step", type=float, help="base communication step [s]")
+
+
+def _native_option(p: argparse.ArgumentParser, text: str) -> None:
+    p.add_argument(
+        "--native",
+        action="store_true",
+        help=text + "; a component without a native twin is an error naming it (built when missing or stale)",
+    )
 
 
 def register(subparsers: Any) -> None:
@@ -167,9 +186,10 @@ def register(subparsers: Any) -> None:
     p.add_argument("--seed", type=int, help="Monte Carlo: random seed")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler of your cluster (default: a local one)")
     p.add_argument("--workers", type=int, default=2, help="local cluster: worker processes (default 2)")
-    p.add_argument("--out", help="output folder (default: results/sweep_<scenario name>/)")
+    p.add_argument("--out", help="output folder (default: results/sweep_<scenario name>[_native]/)")
     add_algorithm_option(p)
     p.add_argument("--timeout", type=float, help="seconds after which a run is killed and marked failed")
+    _native_option(p, "every run uses the native (C, no Python) twins (biouuv run --native)")
     p.add_argument("--no-plot", action="store_true")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_sweep)
