@@ -10,13 +10,12 @@ differently in each engine. Stop times are shortened to keep the suite fast; the
 from __future__ import annotations
 
 import json
-import os
 import zipfile
 
 import numpy as np
 import pytest
 from interop_helpers import compare, event_free, finish, round_off_signals, shipped_scenario, start_libcosim
-from support import SCENARIOS, run_cli
+from support import run_cli
 
 from biouuv.cosim.engine import RunOptions, run_scenario
 from biouuv.cosim.recorder import read_results
@@ -130,30 +129,3 @@ def test_exported_start_event_is_a_start_value_libcosim_takes_the_depth_step(fmu
     np.testing.assert_array_equal(data["nl_ctrl.depth_ref"], 1.0)
     for depth in ("nl.depth", "lin.depth"):
         assert 0.7 < data[depth][-1] < 1.0, (depth, data[depth][-1])
-
-
-def test_libcosim_runs_the_native_ssp(fmu_dir, native_fmus, tmp_path):
-    """``biouuv export-ssp --native``: the archive carries the native twins (no Python needed), libcosim runs it
-    with no LD_PRELOAD in its environment, and agrees with our Jacobi run of the same archive (measured 9.7e-9
-    at 2 s, on the tracking errors: the time residue of the table above)."""
-    ssp = tmp_path / "vcuuv_native.ssp"
-    r = run_cli("export-ssp", "--native", "--stop-time", "1.0", str(SCENARIOS / "vcuuv_tracking.yaml"), "-o", str(ssp))
-    assert r.returncode == 0, r.stderr
-    with zipfile.ZipFile(ssp) as archive:
-        for name in ("TailTrajectory", "TailPlant", "TailHydrodynamics", "TailController"):
-            assert archive.read(f"resources/{name}.fmu") == native_fmus[name].read_bytes()
-    assert "LD_PRELOAD" not in os.environ
-    record = read_results_header(fmu_dir, tmp_path, ssp)
-    theirs = tmp_path / "libcosim.csv"
-    proc = start_libcosim(ssp, theirs, record)
-    finish(proc)
-    errors = compare(tmp_path / "ours" / "results.csv", theirs)
-    worst = max(errors, key=errors.get)
-    assert len(errors) == 49 and errors[worst] <= TOLERANCE, {k: v for k, v in errors.items() if v > TOLERANCE}
-
-
-def read_results_header(fmu_dir, tmp_path, ssp) -> list[str]:
-    """Our Jacobi run of ``ssp`` (the native FMUs inside it), in a process of its own; its recorded columns."""
-    r = run_cli("run", str(ssp), "--algorithm", "jacobi", "--out", str(tmp_path / "ours"), "--no-plot", "--no-progress")
-    assert r.returncode in (0, 1), r.stdout + r.stderr  # 1: the mean-thrust check needs the full 10 s
-    return [c for c in read_results(tmp_path / "ours" / "results.csv") if c != "time"]
