@@ -337,3 +337,26 @@ def _cholesky_solver(n: int) -> Callable[..., list[Any] | None]:
     namespace: dict[str, Any] = {}
     exec("\n".join(lines), namespace)  # our own text, built above
     return namespace["solve"]
+
+
+# -- added for the NRL components (issue 18): a floor and a clip, numbers and symbols alike
+
+
+def register_symbolic_extras(*, floor: Callable[[Any], Any]) -> None:
+    """Install the symbolic operations beyond :func:`register_symbolic`'s (the native generator calls this once)."""
+    SYMBOLIC.floor = floor  # type: ignore[attr-defined]
+
+
+def floor(x: Any) -> Any:
+    """⌊x⌋ as a float (``math.floor`` for a number; exact in both flavours)."""
+    if isinstance(x, _NUMBER):
+        return float(math.floor(x))
+    return SYMBOLIC.floor(x)  # type: ignore[attr-defined]
+
+
+def clip(x: Any, lo: Any, hi: Any) -> Any:
+    """min(max(x, lo), hi) of a scalar (``float(np.clip(x, lo, hi))`` for numbers: the same selection for symbols)."""
+    if not is_symbolic(x, lo, hi):
+        return float(np.clip(x, lo, hi))
+    low = SYMBOLIC.if_else(x < lo, lo, x)
+    return SYMBOLIC.if_else(low > hi, hi, low)

@@ -60,7 +60,13 @@ from biouuv.slave import BiouuvSlave
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 RUNTIME_SOURCES = ("biouuv_fmi2.c", "biouuv_window.h")
 #: the components that have a native twin (their Python traces); the others are left to later slices
-NATIVE_COMPONENTS = ("TailTrajectory", "TailPlant", "TailHydrodynamics", "TailController")
+NATIVE_COMPONENTS = (
+    "TailTrajectory",
+    "TailPlant",
+    "TailHydrodynamics",
+    "TailController",
+    *("VehicleBody", "PectoralFin", "DepthController"),  # the NRL components (issue 18, NRL slice)
+)
 NATIVE_FORMAT = 1  # bump when the generator's output changes
 STAMP_NAME = "resources/biouuv_native_build.json"
 CFLAGS = ["-std=c11", "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-Wall", "-Wno-unused-parameter"]
@@ -126,11 +132,18 @@ def _tables(
     variables = cls.VARIABLES
     index = {v.name: i for i, v in enumerate(variables)}
     feedthrough = {d for v in variables for d in v.depends}
-    strings = [v.name for v in variables if v.type == "String"]
+    strings = [v.name for v in variables if v.type == "String" and not (v.causality == "parameter" and v.choices)]
     if strings:
-        raise NativeBuildError(f"{name}: String variables ({', '.join(strings)}) are not supported natively yet")
+        raise NativeBuildError(
+            f"{name}: String variables ({', '.join(strings)}) are supported natively only as parameters with choices"
+        )
+    choice_first, choice_count, choice_text = [], [], []
+    for v in variables:  # a String parameter's value is the index of its text among its choices
+        choice_first.append(str(len(choice_text)))
+        choice_count.append(str(len(v.choices) if v.type == "String" else 0))
+        choice_text.extend(_c_string(c) for c in (v.choices if v.type == "String" else ()))
     outputs = [i for i, v in enumerate(variables) if v.causality == "output"]
-    type_code = {"Real": "'R'", "Integer": "'I'", "Boolean": "'B'"}
+    type_code = {"Real": "'R'", "Integer": "'I'", "Boolean": "'B'", "String": "'S'"}
     causality = {"parameter": "'p'", "input": "'i'", "output": "'o'", "local": "'l'"}
     variability = {"constant": "'c'", "fixed": "'f'", "tunable": "'t'", "discrete": "'d'", "continuous": "'C'"}
     sz_arg = max(f.sz_arg() for f in functions.values())
@@ -151,7 +164,7 @@ def _tables(
         f"#define SZ_ARG {sz_arg}\n#define SZ_RES {sz_res}\n#define SZ_IW {sz_iw}\n#define SZ_W {sz_w}\n",
         _array("int", "WIN_WIDTH", [str(w) for w in windows]),
         _array("unsigned int", "OUT_VR", [str(i) for i in outputs]),
-        _array("double", "VAR_START", [_c_double(float(v.start)) if v.type != "String" else "0" for v in variables]),
+        _array("double", "VAR_START", [_c_double(_numeric_value(v, v.start)) for v in variables]),
         _array("char", "VAR_TYPE", [type_code[v.type] for v in variables]),
         _array("char", "VAR_CAUSALITY", [causality[v.causality] for v in variables]),
         _array("char", "VAR_VARIABILITY", [variability[v.variability] for v in variables]),
@@ -161,11 +174,21 @@ def _tables(
         _array("unsigned char", "VAR_HAS_MAX", ["1" if v.max is not None else "0" for v in variables]),
         _array("double", "VAR_MAX", [_c_double(v.max) if v.max is not None else "0.0" for v in variables]),
         _array("char *const", "VAR_NAME", [_c_string(v.name) for v in variables]),
+        _array("int", "VAR_CHOICE_FIRST", choice_first),
+        _array("int", "VAR_CHOICE_COUNT", choice_count),
+        _array("char *const", "CHOICE_TEXT", choice_text),
         _array("unsigned int", "STRUCT_VR", [str(index[n]) for n in structural]),
         _array("double", "STRUCT_VALUE", [_c_double(float(v)) for v in structural.values()]),
         "#endif\n",
     ]
     return "".join(lines)
+
+
+def _numeric_value(var, value) -> float:
+    """A variable's value as the native FMU stores it: the number, or a String's index among its choices."""
+    if var.type == "String":
+        return float(var.choices.index(value)) if var.choices else 0.0
+    return float(value)
 
 
 def generate(component: Component, digest: str) -> Generated:
@@ -214,7 +237,8 @@ def generate(component: Component, digest: str) -> Generated:
             f"{name}_model.h": Path(tmp, f"{name}_model.h").read_text(),
         }
     guid = "{" + str(uuid.UUID(digest[:32])) + "}"
-    structural = {k: float(val) for k, val in trace.structural.items()}
+    by_name = {var.name: var for var in variables}
+    structural = {k: _numeric_value(by_name[k], val) for k, val in trace.structural.items()}
     sources["model_tables.h"] = _tables(
         cls, guid, functions, trace.n_states, int(d.numel()), [w.width for w in trace.windows], structural
     )

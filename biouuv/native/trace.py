@@ -35,6 +35,7 @@ from biouuv.components.tail.window import RunningWindow
 from biouuv.slave import BiouuvSlave, Var
 
 backend.register_symbolic(ca.SX, cos=ca.cos, sin=ca.sin, sqrt=ca.sqrt, if_else=ca.if_else, fmax=ca.fmax)
+backend.register_symbolic_extras(floor=ca.floor)
 
 _CASADI_UFUNC = ca.SX.__array_ufunc__
 
@@ -106,6 +107,37 @@ with contextlib.suppress(AttributeError):  # older CasADi has no numpy mode
 
 class TraceError(Exception):
     """A component whose Python cannot be traced (the message names it and the cause)."""
+
+
+class SymbolicChoice:
+    """A String parameter with ``choices``, traced: its value is the index of the chosen text, a symbol.
+
+    ``choice == "text"`` (and ``!=``) give the symbolic comparison of the index, which the physics passes to
+    ``backend.choose``; any other use of the text (formatting, ``in``, a dictionary key) is a :class:`TraceError`.
+    The native FMU stores the index (``fmi2SetString`` maps the text; an unknown text is refused).
+    """
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __init__(self, name: str, index: ca.SX, choices: tuple[str, ...]) -> None:
+        self.name, self.index, self.choices = name, index, choices
+
+    def _index_of(self, text: object) -> int:
+        if not isinstance(text, str) or text not in self.choices:
+            raise TraceError(f"{self.name} compared with {text!r}, not one of its choices {self.choices}")
+        return self.choices.index(text)
+
+    def __eq__(self, other: object) -> ca.SX:  # type: ignore[override]
+        return self.index == self._index_of(other)
+
+    def __ne__(self, other: object) -> ca.SX:  # type: ignore[override]
+        return self.index != self._index_of(other)
+
+    def __bool__(self) -> bool:
+        raise TraceError(f"the String parameter {self.name} is used as a truth value")
+
+    def __str__(self) -> str:
+        raise TraceError(f"the text of the String parameter {self.name} is needed: compare it with == instead")
 
 
 @dataclass
@@ -196,6 +228,10 @@ class _Tracer:
             if name in structural:
                 return structural[name]
             ref = index.get(name)
+            if ref is not None and self.variables[ref].type == "String":
+                if not self.variables[ref].choices:
+                    raise TraceError(f"{cls.__name__}: String variable {name} has no choices (not traceable)")
+                return SymbolicChoice(name, values[ref], self.variables[ref].choices)
             if ref is not None:
                 return values[ref]
             start, stop = slices[name]
@@ -218,6 +254,7 @@ class _Tracer:
         obj.values = values
         obj._index = dict(index)
         obj.time = 0.0
+        obj.resources = None  # RESOURCES are read beside the wrapper module, at build time (compiled in)
         return obj, recorded
 
     def setup(self, v: ca.SX) -> tuple[BiouuvSlave, dict[int, Any], dict[str, Any]]:

@@ -27,7 +27,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-import numpy as np
+from biouuv.components import backend as xp
 
 from .paper_plant import PAPER_LOOP
 from .parameters import NRLParameters
@@ -93,7 +93,7 @@ class DepthControllerConfig:
     sampling: str = "instant"  # SAMPLINGS
 
     def __post_init__(self) -> None:
-        if self.sampling not in SAMPLINGS:
+        if isinstance(self.sampling, str) and self.sampling not in SAMPLINGS:  # (a traced choice is one of them)
             raise ValueError(f"unknown sampling {self.sampling!r}; choose one of {SAMPLINGS}")
 
     @classmethod
@@ -121,7 +121,7 @@ class DepthController:
     def initialise(self, depth: float, delta: float) -> None:
         """Bumpless start at a steady state: integral set so that δ = ``delta`` at zero error and rate."""
         c = self.config
-        integral = (c.delta0 - delta) / c.ki if c.ki != 0 else 0.0
+        integral = xp.choose(c.ki != 0, lambda: (c.delta0 - delta) / c.ki, lambda: 0.0)
         self.state = DepthControllerState(integral=integral, previous_depth=depth, delta=delta)
 
     def step(self, depth: float, pitch_rate: float, depth_ref: float) -> float:
@@ -133,10 +133,18 @@ class DepthController:
         integral = s.integral + e * c.ts
         delta = base - c.ki * integral
         # conditional integration: freeze the integral when it would push further into a limit
-        if (delta < c.delta_min and e > 0) or (delta > c.delta_max and e < 0):
-            integral = s.integral
-            delta = base - c.ki * integral
-        delta = float(np.clip(delta, c.delta_min, c.delta_max))
+        if not xp.is_symbolic(delta, e):
+            if (delta < c.delta_min and e > 0) or (delta > c.delta_max and e < 0):
+                integral = s.integral
+                delta = base - c.ki * integral
+        else:  # the same condition on symbols (the two limits' cases, added: an "or")
+            below = xp.choose(delta < c.delta_min, lambda: e > 0, lambda: 0.0)
+            above = xp.choose(delta > c.delta_max, lambda: e < 0, lambda: 0.0)
+            freeze = below + above > 0
+            frozen = base - c.ki * s.integral
+            integral = xp.choose(freeze, lambda: s.integral, lambda i=integral: i)
+            delta = xp.choose(freeze, lambda: frozen, lambda d=delta: d)
+        delta = xp.clip(delta, c.delta_min, c.delta_max)
         self.state = DepthControllerState(integral=integral, previous_depth=depth, delta=delta)
         return delta
 
@@ -158,6 +166,6 @@ class SampleAverager:
         return SampleAverager(self.total + value * dt, self.duration + dt)
 
     def mean(self) -> float:
-        if self.duration <= 0.0:
+        if not xp.is_symbolic(self.duration) and self.duration <= 0.0:
             raise ValueError("SampleAverager.mean(): no samples in the window")
         return self.total / self.duration

@@ -18,12 +18,18 @@ the ``parameter_set``'s hover bias (F̄_L(δ0) = W − B) and level-flight trim 
 
 from __future__ import annotations
 
+import dataclasses
+
+import numpy as np
+
+from biouuv.components import backend as xp
 from biouuv.components.nrl.depth_control import (
     DEFAULT_GAINS,
     KQ_DEFAULT,
     SAMPLINGS,
     TS_DEFAULT,
     DepthControllerConfig,
+    DepthControllerState,
     SampleAverager,
     SampleSchedule,
 )
@@ -93,7 +99,9 @@ class DepthController(BiouuvSlave):
         Var("integral", "output", 0.0, "m.s", "integral of the depth error"),
     )
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.01)
-    STATIC_ATTRIBUTES = ("config", "schedule", "delta_init")
+    STATIC_ATTRIBUTES = ("config", "schedule", "delta_init", "law")
+    #: the native twin takes the parameter set (hover bias, trim δ: scipy at build time) and the sample schedule
+    NATIVE_STRUCTURAL = ("parameter_set", "ts", "fin_frequency")
 
     def setup(self) -> None:
         g = self.get
@@ -103,13 +111,20 @@ class DepthController(BiouuvSlave):
         except ValueError as exc:
             raise ComponentError(str(exc)) from None
         params = parameters_of(self)
-        delta0 = hover_bias(params) if g("delta0") == FROM_SET else float(g("delta0"))
-        self.delta_init = find_trim(params)["delta"] if g("delta_init") == FROM_SET else float(g("delta_init"))
-        if not g("delta_min") <= self.delta_init <= g("delta_max"):
-            limits = f"[{g('delta_min')}, {g('delta_max')}]"
-            raise ComponentError(f"delta_init = {self.delta_init} is outside [delta_min, delta_max] = {limits}")
-        if not 0.0 <= delta0 <= 1.0:
-            raise ComponentError(f"delta0 = {delta0} is outside [0, 1]")
+        delta0 = xp.choose(g("delta0") == FROM_SET, lambda: hover_bias(params), lambda: xp.scalar(g("delta0")))
+        self.delta_init = xp.choose(
+            g("delta_init") == FROM_SET, lambda: find_trim(params)["delta"], lambda: xp.scalar(g("delta_init"))
+        )
+        if not xp.is_symbolic(delta0, self.delta_init, g("delta_min"), g("delta_max")):
+            if not g("delta_min") <= self.delta_init <= g("delta_max"):
+                limits = f"[{g('delta_min')}, {g('delta_max')}]"
+                raise ComponentError(f"delta_init = {self.delta_init} is outside [delta_min, delta_max] = {limits}")
+            if not 0.0 <= delta0 <= 1.0:
+                raise ComponentError(f"delta0 = {delta0} is outside [0, 1]")
+            refused = False
+        else:  # traced: the same refusals as a non-finite initial state (the native FMU's setup reports it)
+            outside = [self.delta_init < g("delta_min"), self.delta_init > g("delta_max"), delta0 < 0.0, delta0 > 1.0]
+            refused = sum(xp.choose(c, lambda: 1.0, lambda: 0.0) for c in outside) > 0
         self.config = DepthControllerConfig(
             kp=g("kp"),
             ki=g("ki"),
@@ -122,36 +137,56 @@ class DepthController(BiouuvSlave):
             sampling=g("sampling"),
         )
         self.law = DepthControlLaw(self.config)
+        state = self.law.state  # (integral, previous depth, δ): numbers as state (no previous depth yet: 0.0)
+        self.control = (state.integral, 0.0, xp.choose(refused, lambda: np.nan, lambda: state.delta))
         self.started = False
         self.window_start = self.time
-        self.depth_mean = SampleAverager()
-        self.q_mean = SampleAverager()
-        self.last = {"depth_avg": 0.0, "q_avg": 0.0, "depth_error": 0.0}
+        self.depth_mean = (0.0, 0.0)  # SampleAverager's (total, duration)
+        self.q_mean = (0.0, 0.0)
+        self.last = (0.0, 0.0, 0.0)  # depth_avg, q_avg, depth_error at the last sample
+
+    def _law(self, control: tuple) -> DepthControlLaw:
+        """The control law with the state ``control`` (its config is this instance's)."""
+        return DepthControlLaw(self.config, DepthControllerState(*control))
 
     def step(self, t: float, h: float) -> None:
         depth, q = self.get("depth"), self.get("q")
-        if not self.started:  # bumpless start at the first step (the inputs are connected by now)
-            self.law.initialise(depth, self.delta_init)
-            self.last["depth_avg"] = depth
-            self.started = True
-        self.depth_mean = self.depth_mean.add(depth, h)
-        self.q_mean = self.q_mean.add(q, h)
-        if self.schedule.due(self.window_start, t + h):
-            if self.config.sampling == "mean":
-                z_s, q_s = self.depth_mean.mean(), self.q_mean.mean()
-            else:  # the inputs at the sample instant t + h (a plant stepped before this FMU gives them)
-                z_s, q_s = depth, q
+        # bumpless start at the first step (the inputs are connected by now)
+        fresh = self._law(self.control)
+        fresh.initialise(depth, self.delta_init)
+        started = self.started
+        control = xp.choose(started, lambda: self.control, lambda: _fields(fresh.state))
+        last = xp.choose(started, lambda: self.last, lambda: (depth, *self.last[1:]))
+        self.started = xp.choose(started, lambda: started, lambda: 1.0 if xp.is_symbolic(started) else True)
+        depth_mean = SampleAverager(*self.depth_mean).add(depth, h)
+        q_mean = SampleAverager(*self.q_mean).add(q, h)
+
+        def sample() -> tuple:
+            z_s, q_s = xp.choose(
+                self.config.sampling == "mean",
+                lambda: (depth_mean.mean(), q_mean.mean()),
+                lambda: (depth, q),  # the inputs at the sample instant t + h (a plant stepped before this FMU)
+            )
             z_ref = self.get("depth_ref")
-            self.law.step(z_s, q_s, z_ref)
-            self.last = {"depth_avg": z_s, "q_avg": q_s, "depth_error": z_ref - z_s}
-            self.window_start = t + h
-            self.depth_mean = SampleAverager()
-            self.q_mean = SampleAverager()
+            law = self._law(control)
+            law.step(z_s, q_s, z_ref)
+            return _fields(law.state), (z_s, q_s, z_ref - z_s), t + h, (0.0, 0.0), (0.0, 0.0)
+
+        def hold() -> tuple:
+            return control, last, self.window_start, _fields(depth_mean), _fields(q_mean)
+
+        due = self.schedule.due(self.window_start, t + h)
+        self.control, self.last, self.window_start, self.depth_mean, self.q_mean = xp.choose(due, sample, hold)
 
     def compute_outputs(self, t: float) -> None:
-        state = self.law.state
-        delta = state.delta if self.started else self.delta_init
-        self.set("delta", float(delta))
-        for name, value in self.last.items():
-            self.set(name, float(value))
-        self.set("integral", float(state.integral))
+        integral, _, delta = self.control
+        delta = xp.choose(self.started, lambda: delta, lambda: self.delta_init)
+        self.set("delta", xp.scalar(delta))
+        for name, value in zip(("depth_avg", "q_avg", "depth_error"), self.last, strict=True):
+            self.set(name, xp.scalar(value))
+        self.set("integral", xp.scalar(integral))
+
+
+def _fields(state) -> tuple:
+    """A dataclass's fields as a tuple (None: 0.0, see DepthController.setup)."""
+    return tuple(0.0 if v is None else v for v in dataclasses.astuple(state))

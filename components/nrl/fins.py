@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from biouuv.components import backend as xp
+
 from .parameters import FinFits, NRLParameters
 from .rigid_body import skew
 
@@ -47,6 +49,12 @@ HISTORY_COLUMNS = ("delta", "phase", "thrust_pair_N", "lift_pair_N", "lateral_fi
 
 
 def _poly(coeffs: tuple[float, ...], delta):
+    if xp.is_symbolic(delta):  # the same operations: δ⁰ = 1, δ¹ = δ, δ² = δ·δ (numpy squares), summed from 0
+        total, power = 0, 1.0
+        for c in coeffs:
+            total = total + c * power
+            power = power * delta
+        return total
     return sum(c * np.asarray(delta, dtype=float) ** k for k, c in enumerate(coeffs))
 
 
@@ -117,6 +125,8 @@ class FinForceTable:
 
     def __call__(self, delta: float, phase: float) -> tuple[float, float, float]:
         """(thrust of the pair, lift of the pair, lateral force of one fin) [N] at (δ, stroke phase)."""
+        if xp.is_symbolic(delta, phase):
+            return self._traced(delta, phase)
         d = float(np.clip(delta, self.deltas[0], self.deltas[-1]))
         i = int(np.clip(np.searchsorted(self.deltas, d) - 1, 0, self.deltas.size - 2))
         fd = (d - self.deltas[i]) / (self.deltas[i + 1] - self.deltas[i])
@@ -133,22 +143,61 @@ class FinForceTable:
 
         return interp(self.thrust), interp(self.lift), interp(self.lateral)
 
+    def _traced(self, delta, phase) -> tuple:
+        """:meth:`__call__` on symbols: the same segments (chosen by comparisons) and the same formulas."""
+        d = xp.clip(delta, self.deltas[0], self.deltas[-1])
+        nd, npha = self.deltas.size, self.phases.size
+        ph = self._phase_ext
+        s = phase - xp.floor(phase)  # phase % 1.0 (the same bits, see PectoralFin's phase output)
+
+        def pick(conditions: list, values: list):  # values[k] for the last k whose condition holds (else 0)
+            out = values[0]
+            for cond, value in zip(conditions[1:], values[1:], strict=True):
+                out = xp.choose(cond, lambda v=value: v, lambda o=out: o)
+            return out
+
+        in_i = [d > self.deltas[k] for k in range(nd - 1)]  # i: the last δ-segment starting below d
+        in_j = [s >= ph[k] for k in range(npha)]  # j: the last phase ≤ s
+        fd = pick(in_i, [(d - self.deltas[k]) / (self.deltas[k + 1] - self.deltas[k]) for k in range(nd - 1)])
+        fs = pick(in_j, [(s - ph[k]) / (ph[k + 1] - ph[k]) for k in range(npha)])
+
+        def interp(tab: np.ndarray):
+            rows = [[pick(in_i, [float(tab[k + r, j]) for k in range(nd - 1)]) for j in range(npha)] for r in (0, 1)]
+            a, b = (pick(in_j, [rows[0][(j + o) % npha] for j in range(npha)]) for o in (0, 1))
+            c, e = (pick(in_j, [rows[1][(j + o) % npha] for j in range(npha)]) for o in (0, 1))
+            lo = (1 - fs) * a + fs * b
+            hi = (1 - fs) * c + fs * e
+            return (1 - fd) * lo + fd * hi
+
+        return interp(self.thrust), interp(self.lift), interp(self.lateral)
+
 
 def fin_forces(
     delta: float, phase: float, fits: FinFits, mode: str = "mean", table: FinForceTable | None = None
 ) -> tuple[float, float, float]:
     """(thrust, lift, lateral) of **one** fin [N] at rib deflection δ and stroke phase s ∈ [0, 1).
 
-    Thrust along +x, lift up (-z), lateral outward; the pair values of the fits are halved.
+    Thrust along +x, lift up (-z), lateral outward; the pair values of the fits are halved. A traced ``mode``
+    (the native generator's symbolic choice) computes the three and selects.
     """
+    if not isinstance(mode, str):
+        return xp.choose(
+            mode == "mean",
+            lambda: fin_forces(delta, phase, fits, "mean", table),
+            lambda: xp.choose(
+                mode == "mean_sinusoid",
+                lambda: fin_forces(delta, phase, fits, "mean_sinusoid", table),
+                lambda: fin_forces(delta, phase, fits, "time_history", table),
+            ),
+        )
     if mode == "mean":
-        return 0.5 * float(mean_thrust(delta, fits)), 0.5 * float(mean_lift(delta, fits)), 0.0
+        return 0.5 * xp.scalar(mean_thrust(delta, fits)), 0.5 * xp.scalar(mean_lift(delta, fits)), 0.0
     if mode == "mean_sinusoid":
         arg = 2.0 * np.pi * phase
-        t = mean_thrust(delta, fits) + 0.5 * thrust_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_thrust)
-        lf = mean_lift(delta, fits) + 0.5 * lift_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_lift)
-        lat = 0.5 * lateral_peak_to_peak(delta, fits) * np.sin(arg + fits.phase_lateral)
-        return 0.5 * float(t), 0.5 * float(lf), float(lat)
+        t = mean_thrust(delta, fits) + 0.5 * thrust_peak_to_peak(delta, fits) * xp.sin(arg + fits.phase_thrust)
+        lf = mean_lift(delta, fits) + 0.5 * lift_peak_to_peak(delta, fits) * xp.sin(arg + fits.phase_lift)
+        lat = 0.5 * lateral_peak_to_peak(delta, fits) * xp.sin(arg + fits.phase_lateral)
+        return 0.5 * xp.scalar(t), 0.5 * xp.scalar(lf), xp.scalar(lat)
     if mode == "time_history":
         if table is None:
             raise ValueError("fin mode 'time_history' needs a FinForceTable (table=...)")
@@ -160,10 +209,10 @@ def fin_forces(
 def fin_body_load(f_left: np.ndarray, f_right: np.ndarray, params: NRLParameters) -> np.ndarray:
     """τ_pec = Σ [f; r × f] over the left and right fins (paper eq. 4.8) [N, N·m], body axes."""
     r_l, r_r = params.fin_positions()
-    tau = np.zeros(6)
-    for r, f in ((r_l, np.asarray(f_left, float)), (r_r, np.asarray(f_right, float))):
+    tau = xp.zeros(6, like=(r_l, f_left, f_right))
+    for r, f in ((r_l, xp.asarray(f_left)), (r_r, xp.asarray(f_right))):
         tau[:3] += f
-        tau[3:] += skew(r) @ f  # r × f (np.cross is ~8× slower on 3-vectors)
+        tau[3:] += xp.dot(skew(r), f)  # r × f (np.cross is ~8× slower on 3-vectors)
     return tau
 
 
@@ -181,7 +230,7 @@ def fin_pair_forces(
     """
     tl, ll, sl = fin_forces(delta_left, phase, params.fins, mode, table)
     tr, lr, sr = fin_forces(delta_right, phase, params.fins, mode, table)
-    return np.array([tl, -sl, -ll]), np.array([tr, sr, -lr])
+    return xp.array([tl, -sl, -ll]), xp.array([tr, sr, -lr])
 
 
 def fin_pair_load(
@@ -212,9 +261,18 @@ class FinState:
 
     def latched(self, stroke_start: float, strokes: int = 1) -> FinState:
         """The state after the pending command latched at ``stroke_start``, ``strokes`` boundaries on."""
-        prev = (self.delta_left, self.delta_right) if strokes == 1 else (self.pending_left, self.pending_right)
+        prev = xp.choose(
+            strokes == 1, lambda: (self.delta_left, self.delta_right), lambda: (self.pending_left, self.pending_right)
+        )
         pl, pr = self.pending_left, self.pending_right
         return FinState(pl, pr, pl, pr, stroke_start, *prev)
+
+    def select(self, condition, other: FinState) -> FinState:
+        """This state where ``condition`` holds, else ``other`` (a symbolic condition: field by field)."""
+        if not xp.is_symbolic(condition):
+            return self if condition else other
+        pairs = zip(dataclasses.astuple(self), dataclasses.astuple(other), strict=True)
+        return FinState(*(xp.choose(condition, lambda a=a: a, lambda b=b: b) for a, b in pairs))
 
 
 class PectoralFinPair:
@@ -233,7 +291,7 @@ class PectoralFinPair:
         table: FinForceTable | None = None,
         state: FinState | None = None,
     ):
-        if mode not in FIN_MODES:
+        if isinstance(mode, str) and mode not in FIN_MODES:  # (a traced mode is one of them)
             raise ValueError(f"unknown fin force mode {mode!r}; choose one of {FIN_MODES}")
         self.params = params
         self.mode = mode
@@ -243,7 +301,7 @@ class PectoralFinPair:
 
     def _clip(self, delta: float) -> float:
         f = self.params.fins
-        return float(np.clip(delta, f.delta_min, f.delta_max))
+        return xp.clip(delta, f.delta_min, f.delta_max)
 
     @property
     def period(self) -> float:
@@ -266,7 +324,11 @@ class PectoralFinPair:
     def advance(self, t: float) -> None:
         """Move to time t [s]: each stroke boundary ≤ t (within 1e-9 s) latches the pending command."""
         s = self.state
-        n = int(np.floor((t - s.stroke_start) / self.period + 1e-9))
+        n = xp.floor((t - s.stroke_start) / self.period + 1e-9)
+        if xp.is_symbolic(n):
+            self.state = s.latched(s.stroke_start + n * self.period, n).select(n >= 1, s)
+            return
+        n = int(n)
         if n >= 1:
             self.state = s.latched(s.stroke_start + n * self.period, n)
 
@@ -283,9 +345,13 @@ class PectoralFinPair:
     def applied(self, t: float) -> tuple[float, float]:
         """(δ_left, δ_right) the fins do at time t in the current stroke (the previous stroke's during the lag)."""
         s = self.state
-        if self.lag > 0.0 and t < self.lag_end() - 1e-12 and s.previous_left is not None:
-            return s.previous_left, s.previous_right
-        return s.delta_left, s.delta_right
+        if not self.lag > 0.0 or s.previous_left is None:
+            return s.delta_left, s.delta_right
+        return xp.choose(
+            t < self.lag_end() - 1e-12,
+            lambda: (s.previous_left, s.previous_right),
+            lambda: (s.delta_left, s.delta_right),
+        )
 
     def phase(self, t: float) -> float:
         """Stroke phase s = (t - t_stroke)·f ∈ [0, 1]."""

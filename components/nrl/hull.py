@@ -36,6 +36,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from biouuv.components import backend as xp
+
 from .added_mass import added_mass_matrix
 from .parameters import NRLParameters
 from .rigid_body import skew
@@ -92,25 +94,25 @@ def profile_drag_coefficient(u: float, v: float, w: float, params: NRLParameters
     c = params.coefficients
     V2 = u * u + v * v + w * w
     uw2 = u * u + w * w
-    sin2_a = w * w / uw2 if uw2 > 0.0 else 0.0
-    sa_ca = w * abs(u) / uw2 if uw2 > 0.0 else 0.0
-    sin2_b = v * v / V2 if V2 > 0.0 else 0.0
+    sin2_a = xp.choose(uw2 > 0.0, lambda: w * w / uw2, lambda: 0.0)
+    sa_ca = xp.choose(uw2 > 0.0, lambda: w * abs(u) / uw2, lambda: 0.0)
+    sin2_b = xp.choose(V2 > 0.0, lambda: v * v / V2, lambda: 0.0)
     return c.drag_c + c.drag_b * sa_ca + c.drag_a_alpha * sin2_a + c.drag_a_beta * sin2_b
 
 
 def hull_load(nu: np.ndarray, params: NRLParameters) -> np.ndarray:
     """τ_hull = -D(ν)ν [N, N·m]: hull and tail velocity loads at the CB, body axes (see module doc)."""
-    u, v, w, p, q, r = (float(a) for a in nu)
+    u, v, w, p, q, r = (xp.scalar(a) for a in nu)
     rho = params.rho
     hull, coef = params.hull, params.coefficients
     half_rho = 0.5 * rho
-    tau = np.zeros(6)
+    tau = xp.zeros(6, like=nu)
     au = abs(u)
 
     # 1. profile drag along the flow
-    V = np.sqrt(u * u + v * v + w * w)
+    V = xp.sqrt(u * u + v * v + w * w)
     cd = profile_drag_coefficient(u, v, w, params)
-    tau[:3] += -half_rho * hull.frontal_area * cd * V * np.array([u, v, w])
+    tau[:3] += -half_rho * hull.frontal_area * cd * V * xp.array([u, v, w])
 
     # 2. hull lift, side force and roll damping of the flat plate
     xcp = centre_of_pressure(params)
@@ -123,21 +125,22 @@ def hull_load(nu: np.ndarray, params: NRLParameters) -> np.ndarray:
     tau[5] += xcp * y_side
 
     # 3. Kutta correction: cancel the translational Munk moment of C_A(ν)ν
-    nu1 = np.array([u, v, w])
-    tau[3:] += skew(nu1) @ (_translational_added_mass(params) @ nu1)  # ν₁ × (M_A,11 ν₁); np.cross is ~8× slower
+    nu1 = xp.array([u, v, w])
+    # ν₁ × (M_A,11 ν₁); np.cross is ~8× slower
+    tau[3:] += xp.dot(skew(nu1), xp.dot(_translational_added_mass(params), nu1))
 
     # 4. cross-flow drag of the box faces
     (px, py, pa), (sx, sz, sa) = _face_grids(params)
     vn = w - q * px + p * py
     fz = -half_rho * coef.crossflow_cd * pa * vn * np.abs(vn)
-    tau[2] += fz.sum()
-    tau[3] += (py * fz).sum()
-    tau[4] += (-px * fz).sum()
+    tau[2] += xp.total(fz)  # sums in index order (components/backend.py)
+    tau[3] += xp.total(py * fz)
+    tau[4] += xp.total(-px * fz)
     vs = v + r * sx - p * sz
     fy = -half_rho * coef.crossflow_cd * sa * vs * np.abs(vs)
-    tau[1] += fy.sum()
-    tau[3] += (-sz * fy).sum()
-    tau[5] += (sx * fy).sum()
+    tau[1] += xp.total(fy)
+    tau[3] += xp.total(-sz * fy)
+    tau[5] += xp.total(sx * fy)
 
     # 5. tail planes
     ht = params.horizontal_tail

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
+
 from .parameters import NRLParameters
 
 
@@ -28,13 +30,13 @@ def restoring(eta: np.ndarray, W: float, B: float, r_G: np.ndarray, r_B: np.ndar
            (z_G W - z_B B) sθ + (x_G W - x_B B) cθ cφ,
           -(x_G W - x_B B) cθ sφ - (y_G W - y_B B) sθ ]
     """
-    phi, theta = float(eta[3]), float(eta[4])
+    phi, theta = xp.scalar(eta[3]), xp.scalar(eta[4])
     xg, yg, zg = r_G
     xb, yb, zb = r_B
-    sf, cf, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
+    sf, cf, st, ct = xp.sin(phi), xp.cos(phi), xp.sin(theta), xp.cos(theta)
     net = W - B
     mx, my, mz = xg * W - xb * B, yg * W - yb * B, zg * W - zb * B
-    return np.array(
+    return xp.array(
         [
             net * st,
             -net * ct * sf,
@@ -49,4 +51,4 @@ def restoring(eta: np.ndarray, W: float, B: float, r_G: np.ndarray, r_B: np.ndar
 def dive_plane_restoring(theta: float, W: float, B: float, r_G: np.ndarray, r_B: np.ndarray) -> np.ndarray:
     """Surge, heave, pitch rows of g(η) at φ = 0 (eq. 5.1):
     [(W-B) sθ, -(W-B) cθ, (z_G W - z_B B) sθ + (x_G W - x_B B) cθ]."""
-    return restoring(np.array([0.0, 0.0, 0.0, 0.0, theta, 0.0]), W, B, r_G, r_B)[[0, 2, 4]]
+    return restoring(xp.array([0.0, 0.0, 0.0, 0.0, theta, 0.0]), W, B, r_G, r_B)[[0, 2, 4]]

@@ -308,8 +308,10 @@ class NRLParameters:
 
     def fin_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """Left and right fin root positions (x_l, y_l, z_l), (x_r, y_r, z_r) [m] (eq. 4.8)."""
-        left = np.array([self.fin_x, -self.fin_y, self.fin_z])
-        right = np.array([self.fin_x, self.fin_y, self.fin_z])
+        from biouuv.components import backend as xp  # parameters is imported before the backend's users
+
+        left = xp.array([self.fin_x, -self.fin_y, self.fin_z])
+        right = xp.array([self.fin_x, self.fin_y, self.fin_z])
         return left, right
 
 

@@ -17,15 +17,26 @@ commands ``delta_left``/``delta_right`` present at t_b (limited to [0, 1]), and 
 stroke (1/f = 0.5 s); changes in between wait for the next stroke. At a stroke start the outputs
 therefore depend on the inputs at the same instant (declared as feedthrough); a stroke boundary that
 falls strictly inside a communication step latches the input held over that step.
+
+State: the fin pair's (``fins.FinState``) as a tuple (the first stroke has no previous δ: a flag), and whether
+a stroke starts now. Native twin: ``parameter_set`` and ``frequency`` are structural (the fits and the stroke
+period are taken at build time; the native FMU refuses other values); the fin roots, the mode and the inputs
+are free. The time-history table (the bundled CSV) is compiled in.
 """
 
 from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-
-from biouuv.components.nrl.fins import FIN_MODES, FinForceTable, PectoralFinPair, fin_body_load, fin_pair_forces
+from biouuv.components import backend as xp
+from biouuv.components.nrl.fins import (
+    FIN_MODES,
+    FinForceTable,
+    FinState,
+    PectoralFinPair,
+    fin_body_load,
+    fin_pair_forces,
+)
 from biouuv.components.nrl.fins import mean_lift as fit_mean_lift
 from biouuv.components.nrl.fins import mean_thrust as fit_mean_thrust
 from biouuv.components.nrl.fmu_variables import DEFAULTS, PARAMETER_SET, parameters_of, tau_variables
@@ -77,6 +88,8 @@ class PectoralFin(BiouuvSlave):
     RESOURCES = (HISTORY_CSV,)
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.01)
     STATIC_ATTRIBUTES = ("params", "mode", "table")
+    #: the fits (parameter set) and the stroke period are taken at build time by the native twin
+    NATIVE_STRUCTURAL = ("parameter_set", "frequency")
 
     def setup(self) -> None:
         g = self.get
@@ -88,43 +101,65 @@ class PectoralFin(BiouuvSlave):
         self.params = dataclasses.replace(base, fin_x=g("fin_x"), fin_y=g("fin_y"), fin_z=g("fin_z"), fins=fits)
         self.mode = g("mode")
         # bundled beside the wrapper in this instance's own resources folder (RESOURCES)
-        self.table = FinForceTable(self.resource_path(HISTORY_CSV)) if self.mode == "time_history" else None
+        traced = not isinstance(self.mode, str)  # the native generator's symbolic choice: every mode is traced
+        bundled = traced or self.mode == "time_history"
+        self.table = FinForceTable(self.resource_path(HISTORY_CSV)) if bundled else None
         pair = self._pair()
         pair.state = dataclasses.replace(pair.state, stroke_start=self.time)
-        self.fin_state = pair.state
+        self.fin_state = _pack(pair.state, 0.0)
         self.at_stroke_start = True  # the first stroke starts now: it takes the inputs of this instant
 
-    def _pair(self, state=None) -> PectoralFinPair:
+    def _pair(self, state: FinState | None = None) -> PectoralFinPair:
         return PectoralFinPair(self.params, self.mode, table=self.table, state=state)
 
     def _latched(self) -> PectoralFinPair:
         """The pair as the outputs see it: at a stroke start, with the current inputs latched."""
-        pair = self._pair(self.fin_state)
-        if self.at_stroke_start:
-            pair.command(self.get("delta_left"), self.get("delta_right"))
-            pair.latch_now()
+        pair = self._pair(_unpack(self.fin_state))
+        latched = pair.copy()
+        latched.command(self.get("delta_left"), self.get("delta_right"))
+        latched.latch_now()
+        pair.state = latched.state.select(self.at_stroke_start, pair.state)
         return pair
 
     def step(self, t: float, h: float) -> None:
         pair = self._latched()
         pair.command(self.get("delta_left"), self.get("delta_right"))
+        start = pair.state.stroke_start
         pair.advance(t + h)  # latches the held command at each stroke boundary in (t, t + h]
-        self.fin_state = pair.state
+        # a previous stroke's δ exists once a stroke boundary has passed
+        has_previous = xp.choose(pair.state.stroke_start > start, lambda: 1.0, lambda: self.fin_state[-1])
+        self.fin_state = _pack(pair.state, has_previous)
         self.at_stroke_start = abs(t + h - pair.state.stroke_start) <= 1e-9 * pair.period
 
     def compute_outputs(self, t: float) -> None:
         pair = self._latched()
         s = pair.state
-        dl, dr = pair.applied(t)
+        dl, dr = xp.choose(self.fin_state[-1], lambda: pair.applied(t), lambda: (s.delta_left, s.delta_right))
         f_left, f_right = fin_pair_forces(dl, dr, pair.phase(t), self.params, self.mode, self.table)
         self.set("tau", fin_body_load(f_left, f_right, self.params))
         self.set("delta_left_latched", s.delta_left)
         self.set("delta_right_latched", s.delta_right)
         self.set("delta_left_applied", dl)
         self.set("delta_right_applied", dr)
-        self.set("thrust", float(f_left[0] + f_right[0]))
-        self.set("lift", float(-(f_left[2] + f_right[2])))
+        self.set("thrust", xp.scalar(f_left[0] + f_right[0]))
+        self.set("lift", xp.scalar(-(f_left[2] + f_right[2])))
         fits = self.params.fins
-        self.set("thrust_mean", 0.5 * float(fit_mean_thrust(dl, fits) + fit_mean_thrust(dr, fits)))
-        self.set("lift_mean", 0.5 * float(fit_mean_lift(dl, fits) + fit_mean_lift(dr, fits)))
-        self.set("phase", float(np.mod(pair.phase(t), 1.0)))
+        self.set("thrust_mean", 0.5 * xp.scalar(fit_mean_thrust(dl, fits) + fit_mean_thrust(dr, fits)))
+        self.set("lift_mean", 0.5 * xp.scalar(fit_mean_lift(dl, fits) + fit_mean_lift(dr, fits)))
+        phase = pair.phase(t)
+        self.set("phase", xp.scalar(phase - xp.floor(phase)))  # s mod 1 (exact: the same bits as np.mod)
+
+
+def _pack(state: FinState, has_previous) -> tuple:
+    """The fin state as numbers: its fields (no previous δ: 0.0) and a flag, 1.0 once a previous stroke exists."""
+    prev = (0.0, 0.0) if state.previous_left is None else (state.previous_left, state.previous_right)
+    fields = (state.delta_left, state.delta_right, state.pending_left, state.pending_right, state.stroke_start)
+    return (*fields, *prev, has_previous)
+
+
+def _unpack(packed: tuple) -> FinState:
+    """:func:`_pack`'s inverse (a traced flag keeps the previous δ, which the outputs then select by the flag)."""
+    *fields, prev_left, prev_right, has_previous = packed
+    if not xp.is_symbolic(has_previous) and not has_previous:
+        return FinState(*fields)
+    return FinState(*fields, prev_left, prev_right)

@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
+
 from .parameters import NRLParameters
 
 
 def skew(a: np.ndarray) -> np.ndarray:
     """Cross-product matrix S(a), S(a) b = a × b."""
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    return xp.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
 
 def coriolis_from_mass(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
@@ -26,10 +28,10 @@ def coriolis_from_mass(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     (Fossen 1994 eq. 2.xx / Fossen 2011 Thm 3.2). Skew-symmetric, so νᵀ C(ν) ν = 0 (no work). The
     same formula gives C_RB from M_RB and C_A from M_A (one formula, two uses). Units: N·s/m, N·s, ….
     """
-    nu = np.asarray(nu, dtype=float)
-    a1 = M[:3, :3] @ nu[:3] + M[:3, 3:] @ nu[3:]
-    a2 = M[3:, :3] @ nu[:3] + M[3:, 3:] @ nu[3:]
-    C = np.zeros((6, 6))
+    nu = xp.asarray(nu)
+    a1 = xp.dot(M[:3, :3], nu[:3]) + xp.dot(M[:3, 3:], nu[3:])  # in index order (components/backend.py)
+    a2 = xp.dot(M[3:, :3], nu[:3]) + xp.dot(M[3:, 3:], nu[3:])
+    C = xp.zeros((6, 6), like=nu)
     C[:3, 3:] = -skew(a1)
     C[3:, :3] = -skew(a1)
     C[3:, 3:] = -skew(a2)

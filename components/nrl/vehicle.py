@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
+
 from .added_mass import added_mass_matrix
 from .hull import hull_load
 from .hydrostatics import dive_plane_restoring, restoring
@@ -56,15 +58,15 @@ class VehicleModel:
 
     def acceleration(self, eta: np.ndarray, nu: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """ν̇ = M⁻¹ (τ - C(ν)ν - D(ν)ν - g(η))."""
-        rhs = np.asarray(tau, float) - self.coriolis(nu) @ nu + self.hull_load(nu) - self.restoring(eta)
-        return self.M_inv @ rhs
+        rhs = xp.asarray(tau) - xp.dot(self.coriolis(nu), nu) + self.hull_load(nu) - self.restoring(eta)
+        return xp.dot(self.M_inv, rhs)
 
     def state_derivative(self, x: np.ndarray, tau_ext: np.ndarray | None = None) -> np.ndarray:
         """ẋ = [J(η)ν; ν̇] for x = [η; ν] (12,) and external body load τ (6,) [N, N·m]."""
-        x = np.asarray(x, dtype=float)
+        x = xp.asarray(x)
         eta, nu = x[:6], x[6:]
         tau = np.zeros(6) if tau_ext is None else tau_ext
-        return np.concatenate([kinematics_matrix(eta) @ nu, self.acceleration(eta, nu, tau)])
+        return np.concatenate([xp.dot(kinematics_matrix(eta), nu), self.acceleration(eta, nu, tau)])
 
     def kinetic_energy(self, nu: np.ndarray) -> float:
         """T = ½ νᵀ M ν [J] (rigid body + fluid)."""
@@ -78,16 +80,16 @@ class VehicleModel:
         (rigid body: m(wq - x_M q²), -m(uq + z_M q²), m z_M wq - m x_M uq + the Munk moment
         (A33 - A11)uw...); then M3 [u̇, ẇ, q̇] = τ3 - C3 + τ_hull,3 - g3(θ).
         """
-        x3 = np.asarray(x3, dtype=float)
+        x3 = xp.asarray(x3)
         _, _, theta, u, w, q = x3
         M3 = self.M3
         a1x = M3[0, 0] * u + M3[0, 1] * w + M3[0, 2] * q
         a1z = M3[1, 0] * u + M3[1, 1] * w + M3[1, 2] * q
-        cor = np.array([q * a1z, -q * a1x, w * a1x - u * a1z])
-        hull = self.hull_load(np.array([u, 0.0, w, 0.0, q, 0.0]))[DIVE] if self.include_damping else np.zeros(3)
+        cor = xp.array([q * a1z, -q * a1x, w * a1x - u * a1z])
+        hull = self.hull_load(xp.array([u, 0.0, w, 0.0, q, 0.0]))[DIVE] if self.include_damping else np.zeros(3)
         g3 = dive_plane_restoring(theta, *self.hydrostatics) if self.include_restoring else np.zeros(3)
-        tau = np.zeros(3) if tau3 is None else np.asarray(tau3, float)
-        nudot = self.M3_inv @ (tau - cor + hull - g3)
+        tau = np.zeros(3) if tau3 is None else xp.asarray(tau3)
+        nudot = xp.dot(self.M3_inv, tau - cor + hull - g3)
         return np.concatenate([dive_plane_kinematics(theta, u, w, q), nudot])
 
 

@@ -19,14 +19,21 @@ held over each communication step; every other load is computed inside, at every
 Initial state from the parameters ``x0`` … ``r0``; with ``start_at_trim`` the pitch angle, surge and heave
 velocities are replaced by the level-flight trim (trim.find_trim: mean fin forces of the fins at
 ``fin_x``, ``fin_z``), so a scenario starts in steady flight.
+
+State: [η; ν] (12) in both modes; the dive plane steps its six entries and leaves the lateral ones at zero.
+
+Native twin (``biouuv build --native``): the vehicle parameters (``parameter_set``, ``rho``, ``fin_x``,
+``fin_z``) are structural (``NATIVE_STRUCTURAL``): M, M⁻¹, the hydrostatics and the trim (scipy's fsolve) are
+computed at build time and the native FMU refuses other values. ``mode``, ``start_at_trim``, the initial state
+and ``substep`` stay parameters; the native step takes one RK4 step per communication step, so it needs
+h ≤ ``substep`` (a longer step gives a non-finite state, which it reports as a discarded step).
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.integrators import rk4, substeps_for
 from biouuv.components.nrl.fmu_variables import VEHICLE_PARAMETERS, tau_variables, vehicle_parameters
 from biouuv.components.nrl.trim import find_trim
@@ -82,44 +89,65 @@ class VehicleBody(BiouuvSlave):
         Var("speed", "output", 0.0, "m/s", "speed through the water |(u, v, w)|"),
     )
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.01)
-    STATIC_ATTRIBUTES = ("model", "six_dof", "rhs")
+    STATIC_ATTRIBUTES = ("model", "six_dof")
+    #: the native twin computes the vehicle's matrices and its trim at build time for these parameters' defaults
+    NATIVE_STRUCTURAL = ("parameter_set", "rho", "fin_x", "fin_z")
 
     def setup(self) -> None:
         params = vehicle_parameters(self)
         self.model = VehicleModel(params)
-        self.six_dof = self.get("mode") == "6dof"
-        x = np.array([self.get(name) for name, _, _ in _INITIAL], dtype=float)
-        if self.get("start_at_trim"):
-            trim = find_trim(params, self.model)
-            x[4], x[6], x[8] = trim["theta"], trim["u"], trim["w"]
-        if self.six_dof:
-            self.state_vector = x
-            model = self.model
-            self.rhs = lambda s, tau: model.state_derivative(s, tau)
-        else:
-            lateral = [name for name in _LATERAL_INITIAL if self.get(name) != 0.0]
-            if lateral:
-                raise ComponentError(f"mode dive_plane has no lateral states: {', '.join(lateral)} must be 0")
-            self.state_vector = x[list(_DIVE_STATE)]
-            model = self.model
-            self.rhs = lambda s, tau: model.dive_plane_derivative(s, tau[DIVE])
+        self.six_dof = self.get("mode") == "6dof"  # a symbol when traced (backend.choose below)
+        x = xp.array([self.get(name) for name, _, _ in _INITIAL])
+        # the trim (scipy's fsolve) runs on the parameters' numbers, at build time for the native twin
+        x = xp.choose(self.get("start_at_trim"), lambda: _with_trim(x, find_trim(params, self.model)), lambda: x)
+        lateral = [self.get(name) for name in _LATERAL_INITIAL]
+        if not xp.is_symbolic(self.six_dof, *lateral):
+            named = [name for name, value in zip(_LATERAL_INITIAL, lateral, strict=True) if value != 0.0]
+            if not self.six_dof and named:
+                raise ComponentError(f"mode dive_plane has no lateral states: {', '.join(named)} must be 0")
+        else:  # traced: the same refusal as a non-finite initial state (the native FMU's setup reports it)
+            nonzero = sum(xp.indicator(abs(value), ">", 0.0)[()] for value in lateral)
+            bad = xp.choose(self.six_dof, lambda: 0.0, lambda: nonzero)
+            x = xp.choose(bad > 0.0, lambda: x * np.nan, lambda: x)
+        self.state_vector = x  # [η; ν] in both modes (the dive plane keeps the lateral entries at zero)
 
     def step(self, t: float, h: float) -> None:
         tau = self.get("tau")
-        n = substeps_for(h, self.get("substep"))
-        self.state_vector = rk4(lambda s: self.rhs(s, tau), self.state_vector, h, n)
-
-    def full_state(self) -> np.ndarray:
-        """[η; ν] (12,): the dive-plane state embedded with the lateral states zero."""
-        if self.six_dof:
-            return self.state_vector
-        x = np.zeros(12)
-        x[list(_DIVE_STATE)] = self.state_vector
-        return x
+        model, x = self.model, self.state_vector
+        if not xp.is_symbolic(h, self.six_dof):
+            n = substeps_for(h, self.get("substep"))
+            if self.six_dof:
+                self.state_vector = rk4(lambda s: model.state_derivative(s, tau), x, h, n)
+            else:
+                dive = rk4(lambda s: model.dive_plane_derivative(s, tau[DIVE]), x[_DIVE], h, n)
+                self.state_vector = _embedded(dive, x)
+            return
+        # traced: both modes, one RK4 step of h (n = 1 needs h <= substep; else NaN: a discarded step)
+        six = rk4(lambda s: model.state_derivative(s, tau), x, h, 1)
+        dive = _embedded(rk4(lambda s: model.dive_plane_derivative(s, tau[DIVE]), x[_DIVE], h, 1), x)
+        x1 = xp.choose(self.six_dof, lambda: six, lambda: dive)
+        self.state_vector = xp.choose(h / self.get("substep") - 1e-9 > 1.0, lambda: x1 * np.nan, lambda: x1)
 
     def compute_outputs(self, t: float) -> None:
-        x = self.full_state()
+        x = self.state_vector
         for i, (name, _, _) in enumerate(_OUTPUTS):
-            self.set(name, float(x[i]))
-        self.set("depth", float(x[2]))
-        self.set("speed", float(math.sqrt(x[6] ** 2 + x[7] ** 2 + x[8] ** 2)))
+            self.set(name, xp.scalar(x[i]))
+        self.set("depth", xp.scalar(x[2]))
+        self.set("speed", xp.scalar(xp.sqrt(x[6] * x[6] + x[7] * x[7] + x[8] * x[8])))
+
+
+_DIVE = list(_DIVE_STATE)
+
+
+def _with_trim(x: np.ndarray, trim: dict) -> np.ndarray:
+    """x with the pitch angle, surge and heave velocities of the level-flight trim."""
+    x = x.copy()
+    x[4], x[6], x[8] = trim["theta"], trim["u"], trim["w"]
+    return x
+
+
+def _embedded(dive: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
+    """[η; ν] with the dive-plane entries ``dive`` and the lateral ones from ``x`` (zero if None)."""
+    out = xp.zeros(12, like=dive) if x is None else x.copy()
+    out[_DIVE] = dive
+    return out

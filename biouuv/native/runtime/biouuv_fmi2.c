@@ -83,6 +83,15 @@ static int check_parameters(Instance *inst) {
         }
     }
     for (i = 0; i < N_STRUCT; i++) {
+        unsigned int r = STRUCT_VR[i];
+        if (VAR_TYPE[r] == 'S' && inst->v[r] != STRUCT_VALUE[i]) {
+            logf_(inst, fmi2Error, "logStatusError",
+                  "%s: parameter %s = '%s': the native FMU was generated for %s = '%s' only "
+                  "(use the pythonfmu FMU for other values)",
+                  MODEL_NAME, VAR_NAME[r], CHOICE_TEXT[VAR_CHOICE_FIRST[r] + (int)inst->v[r]], VAR_NAME[r],
+                  CHOICE_TEXT[VAR_CHOICE_FIRST[r] + (int)STRUCT_VALUE[i]]);
+            return -1;
+        }
         if (inst->v[STRUCT_VR[i]] != STRUCT_VALUE[i]) {
             logf_(inst, fmi2Error, "logStatusError",
                   "%s: parameter %s = %.17g: the native FMU was generated for %s = %.17g only "
@@ -102,6 +111,14 @@ static int setup(Instance *inst) {
     inst->res[1] = inst->duration;
     inst->res[2] = inst->d;
     if (MODEL_INIT(inst->arg, inst->res, inst->iw, inst->w, 0)) return -1;
+    for (k = 0; k < N_X; k++) {
+        if (!isfinite(inst->x[k])) { /* the traced setup marks a combination of parameters it refuses with NaN */
+            logf_(inst, fmi2Error, "logStatusError",
+                  "%s: these parameter values give no valid initial state (state %d is not finite; the pythonfmu "
+                  "FMU's setup names the cause)", MODEL_NAME, k);
+            return -1;
+        }
+    }
     for (k = 0; k < N_WIN; k++) {
         if (!(inst->duration[k] > 0.0)) {
             logf_(inst, fmi2Error, "logStatusError", "%s: window duration %g must be positive", MODEL_NAME,
@@ -274,11 +291,19 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
     return get_values((Instance *)c, vr, nvr, 'B', NULL, NULL, value);
 }
+/* String parameters with choices: the value is the index of the text among the variable's choices */
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    (void)vr;
-    return error_((Instance *)c, "%s: no String variables", MODEL_NAME);
+    Instance *inst = (Instance *)c;
+    size_t i;
+    for (i = 0; i < nvr; i++) {
+        if (vr[i] >= N_VARS || VAR_TYPE[vr[i]] != 'S') {
+            logf_(inst, fmi2Error, "logStatusError", "%s: value reference %u is not a String variable", MODEL_NAME,
+                  (unsigned)vr[i]);
+            return fmi2Error;
+        }
+        value[i] = CHOICE_TEXT[VAR_CHOICE_FIRST[vr[i]] + (int)inst->v[vr[i]]];
+    }
+    return fmi2OK;
 }
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
     return set_values((Instance *)c, vr, nvr, 'R', value, NULL, NULL);
@@ -290,10 +315,33 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     return set_values((Instance *)c, vr, nvr, 'B', NULL, NULL, value);
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    (void)vr;
-    return error_((Instance *)c, "%s: no String variables", MODEL_NAME);
+    Instance *inst = (Instance *)c;
+    size_t i;
+    int k;
+    for (i = 0; i < nvr; i++) {
+        if (vr[i] >= N_VARS || VAR_TYPE[vr[i]] != 'S') {
+            logf_(inst, fmi2Error, "logStatusError", "%s: value reference %u is not a String variable", MODEL_NAME,
+                  (unsigned)vr[i]);
+            return fmi2Error;
+        }
+        double index = -1.0;
+        for (k = 0; k < VAR_CHOICE_COUNT[vr[i]]; k++) {
+            if (value[i] && strcmp(value[i], CHOICE_TEXT[VAR_CHOICE_FIRST[vr[i]] + k]) == 0) index = (double)k;
+        }
+        if (index < 0.0) {
+            char choices[512] = "";
+            for (k = 0; k < VAR_CHOICE_COUNT[vr[i]]; k++) {
+                if (k) strncat(choices, ", ", sizeof choices - strlen(choices) - 1);
+                strncat(choices, CHOICE_TEXT[VAR_CHOICE_FIRST[vr[i]] + k], sizeof choices - strlen(choices) - 1);
+            }
+            logf_(inst, fmi2Error, "logStatusError", "%s: %s = '%s' is not one of its choices (%s)", MODEL_NAME,
+                  VAR_NAME[vr[i]], value[i] ? value[i] : "(null)", choices);
+            return fmi2Error;
+        }
+        fmi2Status status = set_values(inst, &vr[i], 1, 'S', &index, NULL, NULL);
+        if (status != fmi2OK) return status;
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior) {
