@@ -1,0 +1,157 @@
+"""Native NRL FMUs (issue 18, NRL slice): VehicleBody, PectoralFin and DepthController compiled from their Python.
+
+Independent reference: the pythonfmu FMUs of the same components (the numpy code the C was traced from, run by
+CPython), in the same scenario and the same master. Every recorded signal must agree to the issue's criterion,
+1e-10 relative to max(|value|, 1e-3 of the signal's range). A signal that is zero to round-off in both flavours
+(the lateral states under symmetric flapping, ~1e-19, whose range is round-off too) is compared against an
+absolute floor of 1e-12 instead: its relative error compares two round-off residues (measured 1e-36 apart).
+Measured: the dive-plane and 6-DOF states, the controller and the fins agree to the bit.
+
+Scenarios, shortened for CI (measured on the loaded 2-core machine, both flavours, the same run): 10 s each.
+``nrl_depth_step`` also holds PaperDivePlane and LinearDivePlane, which have no native twin yet: its nonlinear
+loop (``nl``, ``nl_ctrl``, ``nl_fins``) is run alone.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from support import SCENARIOS
+
+from biouuv.cosim.engine import RunOptions, run_scenario
+from biouuv.scenario import load_scenario
+
+CRITERION = 1e-10
+ROUND_OFF_FLOOR = 1e-12  # absolute, for signals that are zero to round-off in both flavours
+STOP = 10.0
+
+
+def _read(path: Path) -> tuple[list[str], np.ndarray]:
+    with open(path, newline="") as handle:
+        rows = list(csv.reader(handle))
+    return rows[0], np.array([[float(x) for x in row] for row in rows[1:]])
+
+
+def _nl_loop_of_depth_step(tmp: Path) -> Path:
+    """nrl_depth_step's nonlinear loop alone (its two other plants have no native twin yet), checks dropped."""
+    spec = yaml.safe_load((SCENARIOS / "nrl_depth_step.yaml").read_text())
+    keep = ("nl", "nl_ctrl", "nl_fins")
+    spec["name"] = "nrl_depth_step_nl"
+    spec["components"] = {k: v for k, v in spec["components"].items() if k in keep}
+    spec["connections"] = [c for c in spec["connections"] if c.split(".")[0] in keep]
+    spec["record"] = [r for r in spec["record"] if r.split(".")[0] in keep]
+    spec["events"] = [{"time": 0.0, "set": {"nl_ctrl.depth_ref": 1.0}}]
+    spec.pop("checks", None)
+    spec.pop("plots", None)
+    path = tmp / "nrl_depth_step_nl.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def _both_flavours(path: Path, fmu_dir: Path, tmp: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
+    scenario = load_scenario(path)
+    results = {}
+    for flavour, native in (("pythonfmu", False), ("native", True)):
+        out = tmp / flavour
+        options = RunOptions(out_dir=out, plot=False, progress=False, stop=STOP, native=native, fmu_dir=fmu_dir)
+        result = run_scenario(scenario, options)
+        # shortened: the scenario's own checks (settling at 30 s, means after 40 s) are not the point here
+        assert result.summary["time_reached"] == pytest.approx(STOP), result.summary.get("error")
+        assert not result.summary.get("error"), result.summary["error"]
+        results[flavour] = _read(out / "results.csv")
+    (header, a), (header_n, b) = results["pythonfmu"], results["native"]
+    assert header == header_n and a.shape == b.shape
+    return header, a, b
+
+
+@pytest.mark.parametrize("name", ["nrl_depth_step_6dof", "nrl_open_loop_ribs", "nrl_fin_force_modes", "depth_nl"])
+def test_nrl_scenario_native_equals_pythonfmu(
+    name: str, fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
+) -> None:
+    """Every recorded signal of the NRL scenario (10 s) agrees between the flavours (criterion in the docstring)."""
+    path = _nl_loop_of_depth_step(tmp_path) if name == "depth_nl" else SCENARIOS / f"{name}.yaml"
+    header, a, b = _both_flavours(path, fmu_dir, tmp_path)
+    assert a.shape[0] >= STOP / 0.05
+    span = a.max(axis=0) - a.min(axis=0)
+    scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1e-3 * span)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel = np.where(a == b, 0.0, np.abs(a - b) / scale)
+    failures = []
+    for i, column in enumerate(header):
+        round_off = np.abs(a[:, i]).max() < ROUND_OFF_FLOOR and np.abs(b[:, i]).max() < ROUND_OFF_FLOOR
+        if round_off:
+            error = float(np.abs(a[:, i] - b[:, i]).max())
+            ok = error <= ROUND_OFF_FLOOR
+        else:
+            error = float(rel[:, i].max())
+            ok = error <= CRITERION
+        if not ok:
+            failures.append(f"{column}: {error:.3g}")
+    assert not failures, f"{name}: signals beyond the criterion: {failures}"
+    moving = [c for i, c in enumerate(header) if span[i] > 1e-3 and c != "time"]
+    assert moving, "the scenario moved nothing: the comparison would say nothing"
+
+
+def _refused(fmu_path: Path, tmp: Path, name: str, strings: dict[str, str], reals: dict[str, float]) -> None:
+    md = read_model_description(str(fmu_path))
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=extract(str(fmu_path), str(tmp)), modelIdentifier=name, instanceName="x"
+    )
+    fmu.instantiate(loggingOn=True)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    for var, text in strings.items():
+        fmu.setString([refs[var]], [text])
+    for var, value in reals.items():
+        fmu.setReal([refs[var]], [value])
+    with pytest.raises(FMICallException):
+        fmu.exitInitializationMode()
+    fmu.freeInstance()
+
+
+def test_structural_nrl_parameters_refused(
+    native_fmus: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """What the native twins compute at build time (the parameter set, the vehicle parameters) is refused at
+    initialisation with a message naming the parameter and the value it was generated for."""
+    _refused(native_fmus["VehicleBody"], tmp_path / "a", "VehicleBody", {"parameter_set": "estimated"}, {})
+    out = capsys.readouterr().out
+    assert "parameter parameter_set = 'estimated': the native FMU was generated for parameter_set = 'identified'" in out
+    _refused(native_fmus["VehicleBody"], tmp_path / "b", "VehicleBody", {}, {"rho": 1025.0})
+    assert "parameter rho = 1025: the native FMU was generated for rho = 1000 only" in capsys.readouterr().out
+
+
+def test_string_choices_and_lateral_refusal(
+    native_fmus: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A String parameter takes its choices only (the message lists them); the dive plane refuses a lateral initial
+    state, as the pythonfmu FMU's setup does, as an invalid initial state."""
+    md = read_model_description(str(native_fmus["PectoralFin"]))
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(native_fmus["PectoralFin"]), str(tmp_path / "fin")),
+        modelIdentifier="PectoralFin",
+        instanceName="fin",
+    )
+    fmu.instantiate(loggingOn=True)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setString([refs["mode"]], ["mean"])
+    assert fmu.getString([refs["mode"]]) == [b"mean"]  # fmpy returns the bytes
+    with pytest.raises(FMICallException):
+        fmu.setString([refs["mode"]], ["cfd"])
+    assert "mode = 'cfd' is not one of its choices (mean, mean_sinusoid, time_history)" in capsys.readouterr().out
+    fmu.exitInitializationMode()
+    fmu.terminate()
+    fmu.freeInstance()
+    _refused(native_fmus["VehicleBody"], tmp_path / "c", "VehicleBody", {"mode": "dive_plane"}, {"v0": 0.1})
+    assert "give no valid initial state" in capsys.readouterr().out
