@@ -65,7 +65,7 @@ NATIVE_COMPONENTS = (
     "TailPlant",
     "TailHydrodynamics",
     "TailController",
-    *("VehicleBody", "PectoralFin", "DepthController"),  # the NRL components (issue 18, NRL slice)
+    *("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane", "PaperDivePlane"),  # NRL
 )
 NATIVE_FORMAT = 1  # bump when the generator's output changes
 STAMP_NAME = "resources/biouuv_native_build.json"

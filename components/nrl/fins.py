@@ -144,32 +144,21 @@ class FinForceTable:
         return interp(self.thrust), interp(self.lift), interp(self.lateral)
 
     def _traced(self, delta, phase) -> tuple:
-        """:meth:`__call__` on symbols: the same segments (chosen by comparisons) and the same formulas."""
+        """:meth:`__call__` on symbols: the same bilinear interpolation on the same grid (δ clipped to it, the phase
+        taken modulo 1, one stroke periodic), as CasADi's linear interpolant: the generated C keeps the table as
+        data and looks it up (straight-line comparisons over the 21 × 64 grid made 800 kB of code, 0.4 ms a call).
+        It forms the weights in its own order, so the two flavours agree to rounding, not to the bit."""
+        import casadi  # the native generator's process only (this path runs when tracing)
+
         d = xp.clip(delta, self.deltas[0], self.deltas[-1])
-        nd, npha = self.deltas.size, self.phases.size
-        ph = self._phase_ext
-        s = phase - xp.floor(phase)  # phase % 1.0 (the same bits, see PectoralFin's phase output)
-
-        def pick(conditions: list, values: list):  # values[k] for the last k whose condition holds (else 0)
-            out = values[0]
-            for cond, value in zip(conditions[1:], values[1:], strict=True):
-                out = xp.choose(cond, lambda v=value: v, lambda o=out: o)
-            return out
-
-        in_i = [d > self.deltas[k] for k in range(nd - 1)]  # i: the last δ-segment starting below d
-        in_j = [s >= ph[k] for k in range(npha)]  # j: the last phase ≤ s
-        fd = pick(in_i, [(d - self.deltas[k]) / (self.deltas[k + 1] - self.deltas[k]) for k in range(nd - 1)])
-        fs = pick(in_j, [(s - ph[k]) / (ph[k + 1] - ph[k]) for k in range(npha)])
-
-        def interp(tab: np.ndarray):
-            rows = [[pick(in_i, [float(tab[k + r, j]) for k in range(nd - 1)]) for j in range(npha)] for r in (0, 1)]
-            a, b = (pick(in_j, [rows[0][(j + o) % npha] for j in range(npha)]) for o in (0, 1))
-            c, e = (pick(in_j, [rows[1][(j + o) % npha] for j in range(npha)]) for o in (0, 1))
-            lo = (1 - fs) * a + fs * b
-            hi = (1 - fs) * c + fs * e
-            return (1 - fd) * lo + fd * hi
-
-        return interp(self.thrust), interp(self.lift), interp(self.lateral)
+        s = phase - xp.floor(phase)  # phase % 1.0
+        grid = [self.deltas.tolist(), self._phase_ext.tolist()]
+        out = []
+        for name, tab in (("thrust", self.thrust), ("lift", self.lift), ("lateral", self.lateral)):
+            periodic = np.concatenate((tab, tab[:, :1]), axis=1)  # phase 1 = phase 0 (j1 = (j + 1) mod n)
+            lookup = casadi.interpolant(f"fin_{name}", "linear", grid, periodic.ravel(order="F"))
+            out.append(lookup(casadi.vertcat(d, s)))
+        return tuple(out)
 
 
 def fin_forces(

@@ -12,14 +12,17 @@ from δ with its quadratic thrust fit), as in reference.py's "linear" plant.
 Integration is exact for τ held over each communication step (zero-order hold): with
 c = -A x0 + B (τ3 - τ3,0) + E, x(t + h) = Φ x(t) + Γ c, Φ = e^{Ah}, Γ = ∫₀ʰ e^{As} ds, both from one
 matrix exponential of [[A, I], [0, 0]] h (cached per step size). Starts at the trim, ``depth0`` deeper.
+
+Native twin: the vehicle parameters are structural (A, B, E and the trim at build time, as ``VehicleBody``), and
+Φ, Γ are scipy's for the default communication step (``DEFAULT_EXPERIMENT``, 0.01 s), computed at build time: the
+native FMU takes that step only (another gives a non-finite state, reported as a discarded step).
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.nrl.fmu_variables import (
     DIVE_PLANE_OUTPUTS,
     VEHICLE_PARAMETERS,
@@ -42,13 +45,15 @@ class LinearDivePlane(BiouuvSlave):
     )
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.01)
     STATIC_ATTRIBUTES = ("A", "B", "E", "x_trim", "tau_trim", "delta_trim", "discrete")
+    #: the native twin linearises at build time for these parameters' defaults (and for the default step)
+    NATIVE_STRUCTURAL = ("parameter_set", "rho", "fin_x", "fin_z")
 
     def setup(self) -> None:
         lin = linearise_dive_plane(vehicle_parameters(self))
         self.A, self.B, self.E = lin["A"], lin["B_tau"], lin["E"]
         self.x_trim, self.tau_trim, self.delta_trim = lin["x0"], lin["tau0"], lin["delta0"]
         self.discrete: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-        self.state_vector = self.x_trim + np.array([0.0, self.get("depth0"), 0.0, 0.0, 0.0, 0.0])
+        self.state_vector = self.x_trim + xp.array([0.0, self.get("depth0"), 0.0, 0.0, 0.0, 0.0])
 
     def _transition(self, h: float) -> tuple[np.ndarray, np.ndarray]:
         """(Φ, Γ) for step h: the zero-order hold of (A, I) (trim.zoh), cached per step size."""
@@ -57,13 +62,19 @@ class LinearDivePlane(BiouuvSlave):
         return self.discrete[h]
 
     def step(self, t: float, h: float) -> None:
-        phi, gamma = self._transition(h)
         tau3 = self.get("tau")[DIVE]
-        c = -self.A @ self.x_trim + self.B @ (tau3 - self.tau_trim) + self.E
-        self.state_vector = phi @ self.state_vector + gamma @ c
+        c = -self.A @ self.x_trim + xp.dot(self.B, tau3 - self.tau_trim) + self.E  # (the first term: numbers)
+        if not xp.is_symbolic(h):
+            phi, gamma = self._transition(h)
+            self.state_vector = xp.dot(phi, self.state_vector) + xp.dot(gamma, c)
+            return
+        h0 = self.DEFAULT_EXPERIMENT[2]  # traced: scipy's Φ, Γ of the default step, another step refused (NaN)
+        phi, gamma = self._transition(h0)
+        x1 = xp.dot(phi, self.state_vector) + xp.dot(gamma, c)
+        self.state_vector = xp.choose(h == h0, lambda: x1, lambda: x1 * np.nan)
 
     def compute_outputs(self, t: float) -> None:
-        x, z, theta, u, w, q = (float(v) for v in self.state_vector)
+        x, z, theta, u, w, q = (xp.scalar(v) for v in self.state_vector)
         for name, value in (("x", x), ("z", z), ("theta", theta), ("u", u), ("w", w), ("q", q), ("depth", z)):
             self.set(name, value)
-        self.set("speed", math.sqrt(u * u + w * w))
+        self.set("speed", xp.sqrt(u * u + w * w))

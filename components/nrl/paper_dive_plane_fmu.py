@@ -12,14 +12,23 @@ is y_k from each sample instant k·Ts to the next (``depth0`` deeper). Not a mod
 one takes the fins' body load τ, this one the command δ.
 
 Communication steps must divide Ts (a step that would cross a sample instant is refused).
+
+State: eq. 6.3's and its input's delay line (``paper_plant.PlantState``, a fixed number of records). Native twin:
+``parameter_set`` is structural (the hover bias and the lag at build time); a refused step (one crossing a sample
+instant, a delay line overflowing) is a non-finite state there, reported as a discarded step.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
+from biouuv.components import backend as xp
 from biouuv.components.nrl.fmu_variables import PARAMETER_SET, parameters_of
-from biouuv.components.nrl.paper_plant import PaperPlant
+from biouuv.components.nrl.paper_plant import PaperPlant, PlantState
 from biouuv.components.nrl.trim import hover_bias
 from biouuv.slave import BiouuvSlave, ComponentError, Var
+
+_FIELDS = tuple(f.name for f in dataclasses.fields(PlantState))
 
 
 class PaperDivePlane(BiouuvSlave):
@@ -33,18 +42,29 @@ class PaperDivePlane(BiouuvSlave):
         Var("u", "output", 0.0, "1", "u_k = δ0 - mean applied δ over the last sample (eq. 6.3's input)"),
     )
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.01)
-    STATIC_ATTRIBUTES = ()
+    STATIC_ATTRIBUTES = ("plant",)
+    #: the native twin takes the parameter set's hover bias and actuation lag at build time
+    NATIVE_STRUCTURAL = ("parameter_set",)
 
     def setup(self) -> None:
         params = parameters_of(self)
         self.plant = PaperPlant(delta0=hover_bias(params), lag=params.fins.actuation_lag, start=self.time)
+        self._store(self.plant.initial())
+
+    def _state(self) -> PlantState:
+        return PlantState(*(getattr(self, f"plant_{name}") for name in _FIELDS))
+
+    def _store(self, state: PlantState) -> None:
+        for name in _FIELDS:
+            setattr(self, f"plant_{name}", getattr(state, name))
 
     def step(self, t: float, h: float) -> None:
         try:
-            self.plant.advance(t, h, float(self.get("delta")))
+            self._store(self.plant.advance(self._state(), t, h, xp.scalar(self.get("delta"))))
         except ValueError as exc:
             raise ComponentError(f"{exc}: eq. 6.3 holds at its 1 s samples, use steps that divide them") from None
 
     def compute_outputs(self, t: float) -> None:
-        self.set("depth", self.get("depth0") + self.plant.depth)
-        self.set("u", self.plant.last_u)
+        state = self._state()
+        self.set("depth", self.get("depth0") + self.plant.depth(state))
+        self.set("u", state.last_u)
