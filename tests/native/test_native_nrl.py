@@ -1,15 +1,16 @@
-"""Native NRL FMUs (issue 18, NRL slice): VehicleBody, PectoralFin and DepthController compiled from their Python.
+"""Native NRL FMUs (issue 18, NRL slice): VehicleBody, PectoralFin, DepthController, LinearDivePlane and
+PaperDivePlane compiled from their Python.
 
 Independent reference: the pythonfmu FMUs of the same components (the numpy code the C was traced from, run by
 CPython), in the same scenario and the same master. Every recorded signal must agree to the issue's criterion,
 1e-10 relative to max(|value|, 1e-3 of the signal's range). A signal that is zero to round-off in both flavours
 (the lateral states under symmetric flapping, ~1e-19, whose range is round-off too) is compared against an
-absolute floor of 1e-12 instead: its relative error compares two round-off residues (measured 1e-36 apart).
-Measured: the dive-plane and 6-DOF states, the controller and the fins agree to the bit.
+absolute floor of 1e-12 instead: its relative error compares two round-off residues (measured 1e-20 apart).
+Measured: to the bit with the fins' mean and mean + sinusoid forces; with the time-history table (CasADi's
+interpolant forms its weights in its own order) to 3e-14.
 
-Scenarios, shortened for CI (measured on the loaded 2-core machine, both flavours, the same run): 10 s each.
-``nrl_depth_step`` also holds PaperDivePlane and LinearDivePlane, which have no native twin yet: its nonlinear
-loop (``nl``, ``nl_ctrl``, ``nl_fins``) is run alone.
+Scenarios, shortened to 10 s for CI; ``nrl_depth_step``'s nonlinear loop also with the controller's ``mean``
+sampling (the scenarios use ``instant``).
 """
 
 from __future__ import annotations
@@ -40,17 +41,18 @@ def _read(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def _nl_loop_of_depth_step(tmp: Path) -> Path:
-    """nrl_depth_step's nonlinear loop alone (its two other plants have no native twin yet), checks dropped."""
+    """nrl_depth_step's nonlinear loop alone, its controller sampling the stroke means, checks dropped."""
     spec = yaml.safe_load((SCENARIOS / "nrl_depth_step.yaml").read_text())
     keep = ("nl", "nl_ctrl", "nl_fins")
-    spec["name"] = "nrl_depth_step_nl"
+    spec["name"] = "nrl_depth_step_nl_mean"
     spec["components"] = {k: v for k, v in spec["components"].items() if k in keep}
+    spec["components"]["nl_ctrl"]["parameters"]["sampling"] = "mean"
     spec["connections"] = [c for c in spec["connections"] if c.split(".")[0] in keep]
     spec["record"] = [r for r in spec["record"] if r.split(".")[0] in keep]
     spec["events"] = [{"time": 0.0, "set": {"nl_ctrl.depth_ref": 1.0}}]
     spec.pop("checks", None)
     spec.pop("plots", None)
-    path = tmp / "nrl_depth_step_nl.yaml"
+    path = tmp / "nrl_depth_step_nl_mean.yaml"
     path.write_text(yaml.safe_dump(spec))
     return path
 
@@ -71,12 +73,14 @@ def _both_flavours(path: Path, fmu_dir: Path, tmp: Path) -> tuple[list[str], np.
     return header, a, b
 
 
-@pytest.mark.parametrize("name", ["nrl_depth_step_6dof", "nrl_open_loop_ribs", "nrl_fin_force_modes", "depth_nl"])
+@pytest.mark.parametrize(
+    "name", ["nrl_depth_step", "nrl_depth_step_6dof", "nrl_open_loop_ribs", "nrl_fin_force_modes", "nl_mean"]
+)
 def test_nrl_scenario_native_equals_pythonfmu(
     name: str, fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
 ) -> None:
     """Every recorded signal of the NRL scenario (10 s) agrees between the flavours (criterion in the docstring)."""
-    path = _nl_loop_of_depth_step(tmp_path) if name == "depth_nl" else SCENARIOS / f"{name}.yaml"
+    path = _nl_loop_of_depth_step(tmp_path) if name == "nl_mean" else SCENARIOS / f"{name}.yaml"
     header, a, b = _both_flavours(path, fmu_dir, tmp_path)
     assert a.shape[0] >= STOP / 0.05
     span = a.max(axis=0) - a.min(axis=0)
@@ -155,3 +159,23 @@ def test_string_choices_and_lateral_refusal(
     fmu.freeInstance()
     _refused(native_fmus["VehicleBody"], tmp_path / "c", "VehicleBody", {"mode": "dive_plane"}, {"v0": 0.1})
     assert "give no valid initial state" in capsys.readouterr().out
+
+
+def test_linear_dive_plane_other_step_discarded(native_fmus: dict[str, Path], tmp_path: Path) -> None:
+    """LinearDivePlane's Φ, Γ are scipy's for its default step (build time): another step is discarded (the
+    pythonfmu FMU computes them for any step); the default one advances from the trim."""
+    path = native_fmus["LinearDivePlane"]
+    md = read_model_description(str(path))
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path), str(tmp_path)), modelIdentifier="LinearDivePlane")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    x0 = fmu.getReal([refs["x"]])[0]
+    with pytest.raises(FMICallException):
+        fmu.doStep(0.0, 0.02)
+    fmu.doStep(0.0, 0.01)
+    assert fmu.getReal([refs["x"]])[0] > x0  # at trim the vehicle moves forward (E = (u0 cosθ0 + w0 sinθ0, ...))
+    fmu.terminate()
+    fmu.freeInstance()
