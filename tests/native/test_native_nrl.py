@@ -10,7 +10,9 @@ Measured: to the bit with the fins' mean and mean + sinusoid forces; with the ti
 interpolant forms its weights in its own order) to 3e-14.
 
 Scenarios, shortened to 10 s for CI; ``nrl_depth_step``'s nonlinear loop also with the controller's ``mean``
-sampling (the scenarios use ``instant``).
+sampling (the scenarios use ``instant``). Each test runs both flavours (``pytest --durations``, loaded 2-core
+machine, -n 2): fin_force_modes 14.6 s, open_loop_ribs 12.8 s, depth_step 11.1 s, depth_step_6dof 7.3 s,
+the mean-sampling loop 7.3 s; nearly all of it the pythonfmu flavour.
 """
 
 from __future__ import annotations
