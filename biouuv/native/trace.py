@@ -109,35 +109,32 @@ class TraceError(Exception):
     """A component whose Python cannot be traced (the message names it and the cause)."""
 
 
-class SymbolicChoice:
-    """A String parameter with ``choices``, traced: its value is the index of the chosen text, a symbol.
+class SymbolicChoice(ca.SX):
+    """A String parameter with ``choices``, traced: the index of the chosen text, a symbol (an ``SX`` itself).
 
-    ``choice == "text"`` (and ``!=``) give the symbolic comparison of the index, which the physics passes to
-    ``backend.choose``; any other use of the text (formatting, ``in``, a dictionary key) is a :class:`TraceError`.
-    The native FMU stores the index (``fmi2SetString`` maps the text; an unknown text is refused).
+    ``choice == "text"`` (and ``!=``) compare the index with that text's (an unknown text is a
+    :class:`TraceError`); compared with a number, or in arithmetic, it is the index. The native FMU stores the
+    index (``fmi2SetString`` maps the text; an unknown one is refused).
     """
 
     __hash__ = None  # type: ignore[assignment]
 
     def __init__(self, name: str, index: ca.SX, choices: tuple[str, ...]) -> None:
-        self.name, self.index, self.choices = name, index, choices
+        super().__init__(index)
+        self.choice_name, self.choices = name, choices
 
-    def _index_of(self, text: object) -> int:
-        if not isinstance(text, str) or text not in self.choices:
-            raise TraceError(f"{self.name} compared with {text!r}, not one of its choices {self.choices}")
+    def _index_of(self, text: object) -> object:
+        if not isinstance(text, str):
+            return text
+        if text not in self.choices:
+            raise TraceError(f"{self.choice_name} compared with {text!r}, not one of its choices {self.choices}")
         return self.choices.index(text)
 
     def __eq__(self, other: object) -> ca.SX:  # type: ignore[override]
-        return self.index == self._index_of(other)
+        return ca.SX.__eq__(ca.SX(self), self._index_of(other))
 
     def __ne__(self, other: object) -> ca.SX:  # type: ignore[override]
-        return self.index != self._index_of(other)
-
-    def __bool__(self) -> bool:
-        raise TraceError(f"the String parameter {self.name} is used as a truth value")
-
-    def __str__(self) -> str:
-        raise TraceError(f"the text of the String parameter {self.name} is needed: compare it with == instead")
+        return ca.SX.__ne__(ca.SX(self), self._index_of(other))
 
 
 @dataclass
