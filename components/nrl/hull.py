@@ -85,6 +85,13 @@ def _face_grids(params: NRLParameters):
 
 
 @lru_cache(maxsize=64)
+def _face_arms(params: NRLParameters) -> tuple[np.ndarray, np.ndarray]:
+    """The cross-flow drag's sums as one product each: rows (1, y, -x) on the plan face, (1, -z, x) on the side."""
+    (px, py, _), (sx, sz, _) = _face_grids(params)
+    return np.array([np.ones_like(px), py, -px]), np.array([np.ones_like(sx), -sz, sx])
+
+
+@lru_cache(maxsize=64)
 def _translational_added_mass(params: NRLParameters) -> np.ndarray:
     return added_mass_matrix(params)[:3, :3].copy()
 
@@ -131,16 +138,19 @@ def hull_load(nu: np.ndarray, params: NRLParameters) -> np.ndarray:
 
     # 4. cross-flow drag of the box faces
     (px, py, pa), (sx, sz, sa) = _face_grids(params)
+    plan_arms, side_arms = _face_arms(params)
     vn = w - q * px + p * py
     fz = -half_rho * coef.crossflow_cd * pa * vn * np.abs(vn)
-    tau[2] += xp.total(fz)  # sums in index order (components/backend.py)
-    tau[3] += xp.total(py * fz)
-    tau[4] += xp.total(-px * fz)
+    z_force, z_roll, z_pitch = xp.dot(plan_arms, fz)  # Σ fz, Σ y fz, Σ -x fz, in index order (backend.dot)
+    tau[2] += z_force
+    tau[3] += z_roll
+    tau[4] += z_pitch
     vs = v + r * sx - p * sz
     fy = -half_rho * coef.crossflow_cd * sa * vs * np.abs(vs)
-    tau[1] += xp.total(fy)
-    tau[3] += xp.total(-sz * fy)
-    tau[5] += xp.total(sx * fy)
+    y_force, y_roll, y_yaw = xp.dot(side_arms, fy)  # Σ fy, Σ -z fy, Σ x fy
+    tau[1] += y_force
+    tau[3] += y_roll
+    tau[5] += y_yaw
 
     # 5. tail planes
     ht = params.horizontal_tail

@@ -29,8 +29,7 @@ def coriolis_from_mass(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     same formula gives C_RB from M_RB and C_A from M_A (one formula, two uses). Units: N·s/m, N·s, ….
     """
     nu = xp.asarray(nu)
-    a1 = xp.dot(M[:3, :3], nu[:3]) + xp.dot(M[:3, 3:], nu[3:])  # in index order (components/backend.py)
-    a2 = xp.dot(M[3:, :3], nu[:3]) + xp.dot(M[3:, 3:], nu[3:])
+    a1, a2 = xp.dot(M[:3], nu), xp.dot(M[3:], nu)  # M11 ν1 + M12 ν2, M21 ν1 + M22 ν2, in index order (backend)
     C = xp.zeros((6, 6), like=nu)
     C[:3, 3:] = -skew(a1)
     C[3:, :3] = -skew(a1)
