@@ -6,8 +6,8 @@ CPython), in the same scenario and the same master. Every recorded signal must a
 1e-10 relative to max(|value|, 1e-3 of the signal's range). A signal that is zero to round-off in both flavours
 (the lateral states under symmetric flapping, ~1e-19, whose range is round-off too) is compared against an
 absolute floor of 1e-12 instead: its relative error compares two round-off residues (measured 1e-20 apart).
-Measured: to the bit with the fins' mean and mean + sinusoid forces; with the time-history table (CasADi's
-interpolant forms its weights in its own order) to 3e-14.
+Measured: to the bit with the fins' mean and mean + sinusoid forces; with the time-history table between its
+grid points (CasADi's interpolant forms its weights in its own order) to 3e-14 over 10 s, 2.1e-13 over 80 s.
 
 Scenarios, shortened to 10 s for CI; ``nrl_depth_step``'s nonlinear loop also with the controller's ``mean``
 sampling (the scenarios use ``instant``). Each test runs both flavours (``pytest --durations``, loaded 2-core
