@@ -35,6 +35,7 @@ from biouuv.components.tail.window import RunningWindow
 from biouuv.slave import BiouuvSlave, Var
 
 backend.register_symbolic(ca.SX, cos=ca.cos, sin=ca.sin, sqrt=ca.sqrt, if_else=ca.if_else, fmax=ca.fmax)
+backend.register_symbolic_extras(floor=ca.floor)
 
 _CASADI_UFUNC = ca.SX.__array_ufunc__
 
@@ -106,6 +107,34 @@ with contextlib.suppress(AttributeError):  # older CasADi has no numpy mode
 
 class TraceError(Exception):
     """A component whose Python cannot be traced (the message names it and the cause)."""
+
+
+class SymbolicChoice(ca.SX):
+    """A String parameter with ``choices``, traced: the index of the chosen text, a symbol (an ``SX`` itself).
+
+    ``choice == "text"`` (and ``!=``) compare the index with that text's (an unknown text is a
+    :class:`TraceError`); compared with a number, or in arithmetic, it is the index. The native FMU stores the
+    index (``fmi2SetString`` maps the text; an unknown one is refused).
+    """
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __init__(self, name: str, index: ca.SX, choices: tuple[str, ...]) -> None:
+        super().__init__(index)
+        self.choice_name, self.choices = name, choices
+
+    def _index_of(self, text: object) -> object:
+        if not isinstance(text, str):
+            return text
+        if text not in self.choices:
+            raise TraceError(f"{self.choice_name} compared with {text!r}, not one of its choices {self.choices}")
+        return self.choices.index(text)
+
+    def __eq__(self, other: object) -> ca.SX:  # type: ignore[override]
+        return ca.SX.__eq__(ca.SX(self), self._index_of(other))
+
+    def __ne__(self, other: object) -> ca.SX:  # type: ignore[override]
+        return ca.SX.__ne__(ca.SX(self), self._index_of(other))
 
 
 @dataclass
@@ -196,6 +225,10 @@ class _Tracer:
             if name in structural:
                 return structural[name]
             ref = index.get(name)
+            if ref is not None and self.variables[ref].type == "String":
+                if not self.variables[ref].choices:
+                    raise TraceError(f"{cls.__name__}: String variable {name} has no choices (not traceable)")
+                return SymbolicChoice(name, values[ref], self.variables[ref].choices)
             if ref is not None:
                 return values[ref]
             start, stop = slices[name]
@@ -218,6 +251,7 @@ class _Tracer:
         obj.values = values
         obj._index = dict(index)
         obj.time = 0.0
+        obj.resources = None  # RESOURCES are read beside the wrapper module, at build time (compiled in)
         return obj, recorded
 
     def setup(self, v: ca.SX) -> tuple[BiouuvSlave, dict[int, Any], dict[str, Any]]:
