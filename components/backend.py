@@ -337,3 +337,75 @@ def _cholesky_solver(n: int) -> Callable[..., list[Any] | None]:
     namespace: dict[str, Any] = {}
     exec("\n".join(lines), namespace)  # our own text, built above
     return namespace["solve"]
+
+
+# -- discrete operations and seeded draws (issue 18, the tail's sensor and disturbance) -------------------------
+class _Discrete:
+    """Symbolic floor/fmin/copysign/fmod and the draw hook (installed by :func:`register_discrete`)."""
+
+    floor: Callable[[Any], Any]
+    fmin: Callable[[Any, Any], Any]
+    copysign: Callable[[Any, Any], Any]
+    fmod: Callable[[Any, Any], Any]
+    draws: Callable[[Any, int, Any, int], Any]
+
+
+DISCRETE = _Discrete()
+
+
+def register_discrete(
+    *,
+    floor: Callable[[Any], Any],
+    fmin: Callable[[Any, Any], Any],
+    copysign: Callable[[Any, Any], Any],
+    fmod: Callable[[Any, Any], Any],
+    draws: Callable[[Any, int, Any, int], Any],
+) -> None:
+    """Install the symbolic discrete operations and the seeded-draw primitive (the native generator, once)."""
+    DISCRETE.floor, DISCRETE.fmin, DISCRETE.copysign, DISCRETE.fmod = floor, fmin, copysign, fmod
+    DISCRETE.draws = draws
+
+
+def floor(x: Any) -> Any:
+    """⌊x⌋: ``math.floor`` (an int) for a number, the symbol's floor (C ``floor``) otherwise."""
+    if not is_symbolic(x):
+        return math.floor(x)
+    return _elementwise(DISCRETE.floor, x)
+
+
+def _rint_symbolic(v: Any) -> Any:
+    """Round half to even, written with floor: f = ⌊v⌋, r = v − f (exact for |v| < 2⁵², an integer beyond),
+    f + 1 if r > ½, f if r < ½, the even one of f, f + 1 at r = ½; the sign of v kept (rint(−0.3) = −0.0)."""
+    f = DISCRETE.floor(v)
+    r = v - f
+    odd = DISCRETE.fmod(f, 2.0) != 0.0
+    up = SYMBOLIC.if_else(r > 0.5, 1.0, SYMBOLIC.if_else(r < 0.5, 0.0, SYMBOLIC.if_else(odd, 1.0, 0.0)))
+    return DISCRETE.copysign(f + up, v)
+
+
+def rint(x: Any) -> Any:
+    """Round to the nearest integer, halves to even (``np.rint``; the C of the native FMUs gives the same bits)."""
+    if not is_symbolic(x):
+        return np.rint(x)
+    return _elementwise(lambda v: np.rint(v) if isinstance(v, _NUMBER) else _rint_symbolic(v), x)
+
+
+def clip(x: Any, lo: float, hi: float) -> Any:
+    """min(max(x, lo), hi) elementwise (``np.clip`` for numbers)."""
+    if not is_symbolic(x, lo, hi):
+        return np.clip(x, lo, hi)
+    return _elementwise(lambda v: DISCRETE.fmin(SYMBOLIC.fmax(v, lo), hi), x)
+
+
+def unit_uniforms(seed: Any, stream: int, first: Any, count: int) -> Any:
+    """Draws u_first … u_(first+count−1) ∈ [−1, 1) of the counter-based generator (:mod:`.counter_rng`).
+
+    Numbers: :func:`.counter_rng.unit_uniforms`. Symbols (a traced seed or index): ``count`` fresh symbols
+    that the native runtime fills from ``counter_rng.h`` (the same Philox words) before the traced function
+    runs; ``stream`` and ``count`` are fixed at generation.
+    """
+    if not is_symbolic(seed, first):
+        from .counter_rng import unit_uniforms as draws
+
+        return draws(int(seed), stream, int(first), count)
+    return DISCRETE.draws(seed, int(stream), first, int(count))

@@ -60,7 +60,9 @@ from biouuv.slave import BiouuvSlave
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 RUNTIME_SOURCES = ("biouuv_fmi2.c", "biouuv_window.h")
 #: the components that have a native twin (their Python traces); the others are left to later slices
-NATIVE_COMPONENTS = ("TailTrajectory", "TailPlant", "TailHydrodynamics", "TailController")
+NATIVE_COMPONENTS = ("TailTrajectory", "TailPlant", "TailHydrodynamics", "TailController", "JointSensor")
+#: the C twin of components/counter_rng.py, shipped in sources/ by the FMUs with seeded draws
+COUNTER_RNG = Path(__file__).resolve().parents[2] / "components" / "counter_rng.h"
 NATIVE_FORMAT = 1  # bump when the generator's output changes
 STAMP_NAME = "resources/biouuv_native_build.json"
 CFLAGS = ["-std=c11", "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-Wall", "-Wno-unused-parameter"]
@@ -90,7 +92,7 @@ def native_hash(component: Component) -> str:
     digest.update(f"native={NATIVE_FORMAT};casadi={casadi.__version__};".encode())
     digest.update(source_hash(component).encode())
     here = Path(__file__).resolve().parent
-    for path in sorted([*here.glob("*.py"), *RUNTIME_DIR.iterdir()]):
+    for path in sorted([*here.glob("*.py"), *RUNTIME_DIR.iterdir(), COUNTER_RNG]):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
@@ -120,6 +122,7 @@ def _tables(
     nd: int,
     windows: list[int],
     structural: dict[str, float],
+    draws: list[tuple[int, int]] = (),  # type: ignore[assignment]
 ) -> str:
     """model_tables.h: the VARIABLES table and the generated functions' sizes, for biouuv_fmi2.c."""
     name = cls.__name__
@@ -163,6 +166,11 @@ def _tables(
         _array("char *const", "VAR_NAME", [_c_string(v.name) for v in variables]),
         _array("unsigned int", "STRUCT_VR", [str(index[n]) for n in structural]),
         _array("double", "STRUCT_VALUE", [_c_double(float(v)) for v in structural.values()]),
+        # seeded draws (counter_rng.h): per request its stream and count; MODEL_DRAWS gives (seed, first) each
+        f"#define N_DRAW_REQ {len(draws)}\n#define N_DRAWS {sum(c for _, c in draws)}\n",
+        f"#define MODEL_DRAWS {name}_draws\n" if draws else "",
+        _array("unsigned long long", "DRAW_STREAM", [f"{s}ULL" for s, _ in draws]),
+        _array("int", "DRAW_COUNT", [str(c) for _, c in draws]),
         "#endif\n",
     ]
     return "".join(lines)
@@ -191,7 +199,8 @@ def generate(component: Component, digest: str) -> Generated:
     wmean, wamp = ca.SX.sym("wmean", width), ca.SX.sym("wamp", width)
     x0, durations = trace.init(v)
     x1, sample = trace.step(t, h, x, v)
-    y = trace.outputs(t, x, v, wmean, wamp)
+    u = ca.SX.sym("draws", sum(r.count for r in trace.draws))
+    y = trace.outputs(t, x, v, wmean, wamp, u)
     par = ca.vertcat(*[v[i] for i in fixed]) if fixed else ca.SX(0, 1)
     if fixed:
         (x1, sample, y), symbols, parametric = ca.extract_parametric([x1, sample, y], par)
@@ -202,8 +211,12 @@ def generate(component: Component, digest: str) -> Generated:
     # the hoisted values are functions of the parameters: v's fixed entries (the extraction's own symbols are v's)
     f_init = ca.Function(f"{name}_init", [v], [x0, durations, d_value], ["v"], ["x0", "duration", "d"])
     f_step = ca.Function(f"{name}_step", [t, h, x, v, d], [x1, sample], ["t", "h", "x", "v", "d"], ["x1", "sample"])
-    f_out = ca.Function(f"{name}_outputs", [t, x, v, d, wmean, wamp], [y], ["t", "x", "v", "d", "wmean", "wamp"], ["y"])
+    f_out = ca.Function(
+        f"{name}_outputs", [t, x, v, d, wmean, wamp, u], [y], ["t", "x", "v", "d", "wmean", "wamp", "draws"], ["y"]
+    )
     functions = {"init": f_init, "step": f_step, "outputs": f_out}
+    if trace.requests is not None:
+        functions["draws"] = trace.requests
     with tempfile.TemporaryDirectory(prefix="biouuv_native_") as tmp:
         cg = ca.CodeGenerator(f"{name}_model.c", {"with_header": True, "casadi_real": "double"})
         for f in functions.values():
@@ -216,10 +229,19 @@ def generate(component: Component, digest: str) -> Generated:
     guid = "{" + str(uuid.UUID(digest[:32])) + "}"
     structural = {k: float(val) for k, val in trace.structural.items()}
     sources["model_tables.h"] = _tables(
-        cls, guid, functions, trace.n_states, int(d.numel()), [w.width for w in trace.windows], structural
+        cls,
+        guid,
+        functions,
+        trace.n_states,
+        int(d.numel()),
+        [w.width for w in trace.windows],
+        structural,
+        [(r.stream, r.count) for r in trace.draws],
     )
     for runtime in RUNTIME_SOURCES:
         sources[runtime] = (RUNTIME_DIR / runtime).read_text()
+    if trace.draws:
+        sources[COUNTER_RNG.name] = COUNTER_RNG.read_text()
     c_files = [f"{name}_model.c", "biouuv_fmi2.c"]
     md = _model_description(cls, guid, c_files)
     bd = _build_description(name, c_files)

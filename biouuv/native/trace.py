@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import types
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
@@ -35,6 +35,34 @@ from biouuv.components.tail.window import RunningWindow
 from biouuv.slave import BiouuvSlave, Var
 
 backend.register_symbolic(ca.SX, cos=ca.cos, sin=ca.sin, sqrt=ca.sqrt, if_else=ca.if_else, fmax=ca.fmax)
+
+
+@dataclass
+class DrawRequest:
+    """One call of :func:`backend.unit_uniforms` on symbols: ``count`` draws of ``stream`` from ``first`` on.
+
+    A primitive of the C runtime (``counter_rng.h``): the traced outputs receive the draws as the input
+    ``draws``; the runtime fills them first, from the seed and first index that the function ``draws`` of the
+    native FMU computes (from t, x, v; they must not depend on draws themselves).
+    """
+
+    seed: Any
+    stream: int
+    first: Any
+    count: int
+    symbols: ca.SX
+
+
+_DRAWS: list[DrawRequest] = []
+
+
+def _draw(seed: Any, stream: int, first: Any, count: int) -> np.ndarray:
+    symbols = ca.SX.sym(f"draw{len(_DRAWS)}", count)
+    _DRAWS.append(DrawRequest(seed, stream, first, count, symbols))
+    return np.array([symbols[i] for i in range(count)], dtype=object)
+
+
+backend.register_discrete(floor=ca.floor, fmin=ca.fmin, copysign=ca.copysign, fmod=ca.fmod, draws=_draw)
 
 _CASADI_UFUNC = ca.SX.__array_ufunc__
 
@@ -141,6 +169,9 @@ class Trace:
     init: ca.Function
     step: ca.Function
     outputs: ca.Function
+    #: the seeded draws of ``outputs`` (a runtime primitive) and ``requests(t, x, v)`` -> (seed, first) each
+    draws: list[DrawRequest] = field(default_factory=list)
+    requests: ca.Function | None = None
 
     @property
     def name(self) -> str:
@@ -286,6 +317,7 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     h = ca.SX.sym("h")
 
     # init
+    _DRAWS.clear()
     obj, _, state = tracer.setup(v)
     slots, windows = tracer.layout(state)
     x0 = tracer.read_state(obj, slots)
@@ -302,6 +334,8 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     except Exception as exc:
         raise TraceError(f"{name}.step cannot be traced: {type(exc).__name__}: {exc}") from exc
     x1 = tracer.read_state(obj, slots)
+    if _DRAWS:
+        raise TraceError(f"{name}: seeded draws are supported in compute_outputs only (not in setup or step)")
     samples: list[Any] = []
     for w in windows:
         win = getattr(obj, w.name)
@@ -334,5 +368,16 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     if missing:
         raise TraceError(f"{name}.compute_outputs does not set {', '.join(missing)}")
     y = [recorded[r] for r in refs]
-    f_out = ca.Function(f"{name}_outputs", [t, x, v, wmean, wamp], [_sx(y)], ["t", "x", "v", "wmean", "wamp"], ["y"])
-    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out)
+    draws = list(_DRAWS)
+    _DRAWS.clear()
+    u = ca.vertcat(*[d.symbols for d in draws]) if draws else ca.SX(0, 1)
+    f_out = ca.Function(
+        f"{name}_outputs", [t, x, v, wmean, wamp, u], [_sx(y)], ["t", "x", "v", "wmean", "wamp", "draws"], ["y"]
+    )
+    requests = None
+    if draws:
+        req = _sx([item for d in draws for item in (d.seed, d.first)])
+        if ca.depends_on(req, u):
+            raise TraceError(f"{name}: the seed or index of a draw depends on another draw")
+        requests = ca.Function(f"{name}_draws", [t, x, v], [req], ["t", "x", "v"], ["request"])
+    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out, draws, requests)

@@ -4,13 +4,17 @@ Angles: a ``bits``-bit converter over ±``full_scale`` (default 12 bits over ±0
 with uniform noise of up to ``noise_levels`` levels (default 20: the documents' "noise to 20 quantization
 levels"). Rates come from rate sensors of their own (``rate_*`` parameters, estimates: 12 bits over ±4 rad/s,
 10 levels), never from differencing the quantised angle. The noise is drawn once per communication step from
-a generator seeded with ``seed`` (deterministic; its state is part of the FMU state).
+the counter-based generator seeded with ``seed``: reading k (the communication point's count, the FMU's
+whole state) takes the draws 8k … 8k + 7 (components/tail/sensor.py). The native twin fills them from the C twin
+of the generator (``counter_rng.h``); its converter resolutions ``bits`` and ``rate_bits`` are fixed at their
+defaults (``NATIVE_STRUCTURAL``: the code range is a power of two of them).
 
 Inputs are the true joint states (``q_true``, ``qd_true``), outputs the measurements (``q``, ``qd``).
 """
 
 from __future__ import annotations
 
+from biouuv.components import backend
 from biouuv.components.tail.parameters import N_LINKS
 from biouuv.components.tail.sensor import Converter
 from biouuv.components.tail.sensor import JointSensor as SensorModel
@@ -48,20 +52,29 @@ class JointSensor(BiouuvSlave):
         ),
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
+    STATIC_ATTRIBUTES = ("sensor",)
+    NATIVE_STRUCTURAL = ("bits", "rate_bits")
 
     def setup(self) -> None:
         g = self.get
         self.sensor = SensorModel(
             angle=Converter(int(g("bits")), g("full_scale"), g("noise_levels")),
             rate=Converter(int(g("rate_bits")), g("rate_full_scale"), g("rate_noise_levels")),
-            seed=int(g("seed")),
+            seed=g("seed"),
         )
-        self.noise = self.sensor.draw_noise()
+        self.sample = 0  # the reading of this communication point
+        self._noise = None  # memo: (sample, its noise)
 
     def step(self, t: float, h: float) -> None:
-        self.noise = self.sensor.draw_noise()  # the sample of the next communication point
+        self.sample = self.sample + 1  # the reading of the next communication point
+
+    def _reading_noise(self):
+        """The current reading's unit noise (drawn once per reading in Python; every call when traced)."""
+        if self._noise is None or backend.is_symbolic(self.sample) or self._noise[0] != self.sample:
+            self._noise = (self.sample, self.sensor.noise(self.sample))
+        return self._noise[1]
 
     def compute_outputs(self, t: float) -> None:
-        q, qd = self.sensor.read(self.get("q_true"), self.get("qd_true"), self.noise)
+        q, qd = self.sensor.read(self.get("q_true"), self.get("qd_true"), self._reading_noise())
         self.set("q", q)
         self.set("qd", qd)

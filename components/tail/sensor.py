@@ -27,7 +27,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..counter_rng import STREAM_JOINT_SENSOR, unit_uniforms
+from .. import backend
+from ..counter_rng import STREAM_JOINT_SENSOR
 from .parameters import N_LINKS
 
 FloatArray = NDArray[np.float64]
@@ -42,6 +43,8 @@ class Converter:
     noise_levels: float = 20.0
 
     def __post_init__(self) -> None:
+        if backend.is_symbolic(self.full_scale, self.noise_levels):
+            return  # traced for the native FMU: its runtime checks the parameters' min/max
         if not 1 <= int(self.bits) <= 52:
             raise ValueError(f"Converter.bits must be in 1..52, got {self.bits}")
         if not self.full_scale > 0.0:
@@ -64,8 +67,8 @@ class Converter:
         """x_meas for true values x and noise samples ``unit_noise`` in [−1, 1] (scaled by N Δ)."""
         lo, hi = self.code_range
         d = self.step
-        noisy = np.asarray(x, dtype=float) + self.noise_levels * d * np.asarray(unit_noise, dtype=float)
-        return np.clip(np.rint(noisy / d), lo, hi) * d
+        noisy = backend.asarray(x) + self.noise_levels * d * backend.asarray(unit_noise)
+        return backend.clip(backend.rint(noisy / d), lo, hi) * d
 
 
 ANGLE_CONVERTER = Converter(bits=12, full_scale=0.3, noise_levels=20.0)  # estimate (REFERENCE A3)
@@ -84,20 +87,24 @@ class JointSensor:
     ) -> None:
         self.angle = angle
         self.rate = rate
-        self.seed = int(seed)
+        self.seed = seed if backend.is_symbolic(seed) else int(seed)
         self.n_joints = int(n_joints)
         self.sample = 0
 
-    def draw_noise(self) -> FloatArray:
-        """One sample's unit noise in [−1, 1): 4 angle draws then 4 rate draws (advances the sample count)."""
+    def noise(self, k: Any) -> FloatArray:
+        """Reading k's unit noise in [−1, 1): draws 2n k … 2n k + 2n − 1, n angle draws then n rate draws."""
         n = 2 * self.n_joints
-        noise = unit_uniforms(self.seed, STREAM_JOINT_SENSOR, n * self.sample, n)
+        return backend.unit_uniforms(self.seed, STREAM_JOINT_SENSOR, n * k, n)
+
+    def draw_noise(self) -> FloatArray:
+        """The next reading's unit noise (:meth:`noise` of the sample count, which it advances)."""
+        noise = self.noise(self.sample)
         self.sample += 1
         return noise
 
     def read(self, q: ArrayLike, qd: ArrayLike, noise: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """(q_meas, q̇_meas) for the true (q, q̇) with the unit noise of :meth:`draw_noise`."""
-        noise = np.asarray(noise, dtype=float)
+        noise = backend.asarray(noise)
         return (
             self.angle.quantise(q, noise[: self.n_joints]),
             self.rate.quantise(qd, noise[self.n_joints :]),

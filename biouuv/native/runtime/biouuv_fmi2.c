@@ -18,6 +18,16 @@
 #include "model_tables.h"
 #include "biouuv_window.h"
 
+/* seeded draws (a runtime primitive like the window): MODEL_DRAWS gives each request's seed and first index,
+ * counter_rng.h (the C twin of components/counter_rng.py) the draws, which MODEL_OUTPUTS receives */
+#ifndef N_DRAW_REQ
+#define N_DRAW_REQ 0
+#define N_DRAWS 0
+#endif
+#if N_DRAW_REQ > 0
+#include "counter_rng.h"
+#endif
+
 #define AT_LEAST_1(n) ((n) > 0 ? (n) : 1)
 
 typedef struct {
@@ -31,6 +41,7 @@ typedef struct {
     BiouuvWindow win[AT_LEAST_1(N_WIN)];
     double sample[AT_LEAST_1(WIN_TOTAL)], wmean[AT_LEAST_1(WIN_TOTAL)], wamp[AT_LEAST_1(WIN_TOTAL)];
     double y[AT_LEAST_1(N_OUT)];
+    double draw_req[AT_LEAST_1(2 * N_DRAW_REQ)], draws[AT_LEAST_1(N_DRAWS)];
     double time;
     int needs_setup, outputs_stale, initialised;
     const double *arg[AT_LEAST_1(SZ_ARG)];
@@ -123,12 +134,32 @@ static int compute_outputs(Instance *inst) {
         offset += WIN_WIDTH[k];
     }
     double t = inst->time;
+#if N_DRAW_REQ > 0
+    {
+        int r, j, at = 0;
+        inst->arg[0] = &t;
+        inst->arg[1] = inst->x;
+        inst->arg[2] = inst->v;
+        inst->res[0] = inst->draw_req;
+        if (MODEL_DRAWS(inst->arg, inst->res, inst->iw, inst->w, 0)) return -1;
+        for (r = 0; r < N_DRAW_REQ; r++) {
+            /* seed mod 2^64 as Python's int(seed) & MASK64; a negative first index can only come from a branch
+             * that is traced but not taken (its draws are then unused): draw 0 instead */
+            double seed = inst->draw_req[2 * r], first = inst->draw_req[2 * r + 1];
+            uint64_t key = (uint64_t)(int64_t)seed, start = first > 0.0 ? (uint64_t)first : 0u;
+            for (j = 0; j < DRAW_COUNT[r]; j++)
+                inst->draws[at + j] = biouuv_unit_uniform(key, DRAW_STREAM[r], start + (uint64_t)j);
+            at += DRAW_COUNT[r];
+        }
+    }
+#endif
     inst->arg[0] = &t;
     inst->arg[1] = inst->x;
     inst->arg[2] = inst->v;
     inst->arg[3] = inst->d;
     inst->arg[4] = inst->wmean;
     inst->arg[5] = inst->wamp;
+    inst->arg[6] = inst->draws;
     inst->res[0] = inst->y;
     if (MODEL_OUTPUTS(inst->arg, inst->res, inst->iw, inst->w, 0)) return -1;
     for (k = 0; k < N_OUT; k++) inst->v[OUT_VR[k]] = inst->y[k];
