@@ -60,7 +60,14 @@ from biouuv.slave import BiouuvSlave
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
 RUNTIME_SOURCES = ("biouuv_fmi2.c", "biouuv_window.h")
 #: the components that have a native twin (their Python traces); the others are left to later slices
-NATIVE_COMPONENTS = ("TailTrajectory", "TailPlant", "TailHydrodynamics", "TailController", "JointSensor")
+NATIVE_COMPONENTS = (
+    "TailTrajectory",
+    "TailPlant",
+    "TailHydrodynamics",
+    "TailController",
+    "JointSensor",
+    "TorqueDisturbance",
+)
 #: the C twin of components/counter_rng.py, shipped in sources/ by the FMUs with seeded draws
 COUNTER_RNG = Path(__file__).resolve().parents[2] / "components" / "counter_rng.h"
 NATIVE_FORMAT = 1  # bump when the generator's output changes
@@ -129,11 +136,17 @@ def _tables(
     variables = cls.VARIABLES
     index = {v.name: i for i, v in enumerate(variables)}
     feedthrough = {d for v in variables for d in v.depends}
-    strings = [v.name for v in variables if v.type == "String"]
+    strings = [v.name for v in variables if v.type == "String" and not v.choices]
     if strings:
         raise NativeBuildError(f"{name}: String variables ({', '.join(strings)}) are not supported natively yet")
+    # a String parameter with choices is held as the index of its value in the choices (what the traced code sees)
+    choice_first, choice_names = [], []
+    for var in variables:
+        choice_first.append(str(len(choice_names)) if var.type == "String" else "-1")
+        if var.type == "String":
+            choice_names.extend(var.choices)
     outputs = [i for i, v in enumerate(variables) if v.causality == "output"]
-    type_code = {"Real": "'R'", "Integer": "'I'", "Boolean": "'B'"}
+    type_code = {"Real": "'R'", "Integer": "'I'", "Boolean": "'B'", "String": "'S'"}
     causality = {"parameter": "'p'", "input": "'i'", "output": "'o'", "local": "'l'"}
     variability = {"constant": "'c'", "fixed": "'f'", "tunable": "'t'", "discrete": "'d'", "continuous": "'C'"}
     sz_arg = max(f.sz_arg() for f in functions.values())
@@ -154,7 +167,14 @@ def _tables(
         f"#define SZ_ARG {sz_arg}\n#define SZ_RES {sz_res}\n#define SZ_IW {sz_iw}\n#define SZ_W {sz_w}\n",
         _array("int", "WIN_WIDTH", [str(w) for w in windows]),
         _array("unsigned int", "OUT_VR", [str(i) for i in outputs]),
-        _array("double", "VAR_START", [_c_double(float(v.start)) if v.type != "String" else "0" for v in variables]),
+        _array(
+            "double",
+            "VAR_START",
+            [_c_double(float(v.start)) if v.type != "String" else str(v.choices.index(v.start)) for v in variables],
+        ),
+        _array("int", "VAR_CHOICE_FIRST", choice_first),
+        _array("int", "VAR_CHOICE_COUNT", [str(len(v.choices)) if v.type == "String" else "0" for v in variables]),
+        _array("char *const", "CHOICE_NAME", [_c_string(c) for c in choice_names]),
         _array("char", "VAR_TYPE", [type_code[v.type] for v in variables]),
         _array("char", "VAR_CAUSALITY", [causality[v.causality] for v in variables]),
         _array("char", "VAR_VARIABILITY", [variability[v.variability] for v in variables]),

@@ -31,7 +31,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from biouuv.units import INCH_POUND_FORCE
 
-from ..counter_rng import STREAM_TORQUE_DISTURBANCE, unit_uniform
+from .. import backend as xp
+from ..counter_rng import STREAM_TORQUE_DISTURBANCE
 from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
 from .rigid import point_jacobian
 
@@ -65,6 +66,9 @@ class FinDisturbance:
         seed: seed of ``"random"``.
         hold: T_h [s], hold time of ``"random"``.
         distance: point of application d [m] from the caudal joint; default the planform centroid.
+
+    Traced for the native FMU (components/backend.py), every argument but ``params``' structure may be a symbol;
+    ``shape`` is then the index of the shape in :data:`SHAPES` (the native runtime's String choice).
     """
 
     def __init__(
@@ -79,11 +83,21 @@ class FinDisturbance:
         hold: float = 0.1,
         distance: float | None = None,
     ) -> None:
-        if shape not in SHAPES:
+        symbolic = xp.is_symbolic(shape, moment, start_time, frequency, phase, seed, hold, distance)
+        if not symbolic and shape not in SHAPES:
             raise ValueError(f"FinDisturbance.shape must be one of {SHAPES}, got {shape!r}")
         self.params = params
         self.shape = shape
-        self.distance = fin_centre_of_pressure(params) if distance is None else float(distance)
+        self.distance = fin_centre_of_pressure(params) if distance is None else xp.scalar(distance)
+        self.moment = xp.scalar(moment)
+        self.force_amplitude = self.moment / self.distance  # F₀ [N]
+        self.start_time = xp.scalar(start_time)
+        self.frequency = xp.scalar(frequency)
+        self.phase = xp.scalar(phase)
+        self.seed = seed if xp.is_symbolic(seed) else int(seed)
+        self.hold = xp.scalar(hold)
+        if symbolic:
+            return  # the native runtime checks the parameters' min/max
         if not 0.0 < self.distance <= params.link_lengths[N_LINKS - 1]:
             raise ValueError(
                 f"FinDisturbance.distance must lie on the fin (0, {params.link_lengths[-1]}] m, got {self.distance}"
@@ -92,26 +106,30 @@ class FinDisturbance:
             raise ValueError(f"FinDisturbance.frequency must be > 0, got {frequency}")
         if hold <= 0.0:
             raise ValueError(f"FinDisturbance.hold must be > 0, got {hold}")
-        self.moment = float(moment)
-        self.force_amplitude = self.moment / self.distance  # F₀ [N]
-        self.start_time = float(start_time)
-        self.frequency = float(frequency)
-        self.phase = float(phase)
-        self.seed = int(seed)
-        self.hold = float(hold)
+
+    def _is(self, shape: str) -> object:
+        """``self.shape == shape`` (a bool; a symbol when the shape is a traced index into :data:`SHAPES`)."""
+        return self.shape == shape if isinstance(self.shape, str) else self.shape == SHAPES.index(shape)
 
     def force(self, t: float) -> float:
         """F(t) [N] along the fin normal."""
-        tau = float(t) - self.start_time
-        if self.shape == "none" or tau < 0.0:
-            return 0.0
-        if self.shape == "step":
-            return self.force_amplitude
-        if self.shape == "sine":
-            return self.force_amplitude * math.sin(2.0 * math.pi * self.frequency * tau + self.phase)
-        n = math.floor(tau / self.hold)
-        u = unit_uniform(self.seed, STREAM_TORQUE_DISTURBANCE, n)
-        return self.force_amplitude * u
+        tau = xp.scalar(t) - self.start_time
+
+        def random() -> float:
+            n = xp.floor(tau / self.hold)
+            return self.force_amplitude * xp.unit_uniforms(self.seed, STREAM_TORQUE_DISTURBANCE, n, 1)[0]
+
+        def sine() -> float:
+            return self.force_amplitude * xp.sin(2.0 * math.pi * self.frequency * tau + self.phase)
+
+        def started() -> float:
+            return xp.choose(
+                self._is("step"),
+                lambda: self.force_amplitude,
+                lambda: xp.choose(self._is("sine"), sine, random),
+            )
+
+        return xp.choose(self._is("none"), lambda: 0.0, lambda: xp.choose(tau < 0.0, lambda: 0.0, started))
 
     def caudal_moment(self, t: float) -> float:
         """F(t) d [N m], the moment about the caudal joint (= τ_ext,4 at any q)."""
@@ -119,11 +137,11 @@ class FinDisturbance:
 
     def torques(self, t: float, q: ArrayLike | None = None) -> FloatArray:
         """τ_ext = J_finᵀ n(θ_4) F(t) [N m], shape (4,); q = None uses the straight tail (q = 0)."""
-        q = np.zeros(N_LINKS) if q is None else np.asarray(q, dtype=float)
-        theta4 = float(np.sum(q))
-        normal = np.array([-math.sin(theta4), math.cos(theta4)])
+        q = np.zeros(N_LINKS) if q is None else xp.asarray(q)
+        theta4 = xp.scalar(xp.total(q))
+        normal = xp.array([-xp.sin(theta4), xp.cos(theta4)])
         jac = point_jacobian(q, self.params, N_LINKS, self.distance)
-        return jac.T @ (normal * self.force(t))
+        return xp.dot(jac.T, normal * self.force(t))
 
     def __call__(self, t: float, q: ArrayLike | None = None) -> FloatArray:
         """Same as :meth:`torques` (the ``external(t, q)`` callable of the monolithic reference)."""

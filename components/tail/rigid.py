@@ -228,22 +228,27 @@ def point_jacobian(q: ArrayLike, p: TailParameters, link: int, distance: float) 
     Column k ≤ link: ẑ × (r − p_k) = (−(r − p_k)_y, (r − p_k)_x); columns k > link are zero
     (REFERENCE A1). A force F (2,) [N] at the point loads the joints with τ_ext = Jᵀ F [N m].
     Float arithmetic (called every step by the disturbance FMU); :func:`link_points` gives the same points.
+    Symbols too (components/backend.py: the native ``TorqueDisturbance``).
     """
     _check_link(link)
-    theta = 0.0
-    xs, ys = [0.0], [0.0]  # joint points p_1..p_link
     lengths = p.link_lengths
-    for i in range(link):
-        theta += float(q[i])  # type: ignore[index]
-        if i < link - 1:
-            xs.append(xs[-1] + lengths[i] * math.cos(theta))
-            ys.append(ys[-1] + lengths[i] * math.sin(theta))
-    rx = xs[-1] + distance * math.cos(theta)
-    ry = ys[-1] + distance * math.sin(theta)
-    jac = np.zeros((2, N_LINKS))
-    for k in range(link):
-        jac[0, k] = -(ry - ys[k])
-        jac[1, k] = rx - xs[k]
+    theta = xp.scalar(q[0])  # type: ignore[index]
+    thetas = [theta]
+    for i in range(1, link):
+        theta = theta + xp.scalar(q[i])  # type: ignore[index]
+        thetas.append(theta)
+    # r − p_k summed from the point back to joint k (segments: the point on its link, then the whole links
+    # before it), so no coordinate is subtracted from a sum holding it (the same operations traced or not)
+    arms = [*lengths[: link - 1], distance]
+    dx = arms[-1] * xp.cos(thetas[-1])
+    dy = arms[-1] * xp.sin(thetas[-1])
+    jac = xp.zeros((2, N_LINKS), like=(dx, dy))
+    for k in range(link - 1, -1, -1):
+        if k < link - 1:
+            dx = arms[k] * xp.cos(thetas[k]) + dx
+            dy = arms[k] * xp.sin(thetas[k]) + dy
+        jac[0, k] = -dy
+        jac[1, k] = dx
     return jac
 
 

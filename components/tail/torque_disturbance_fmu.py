@@ -6,6 +6,8 @@ An external lateral force F(t) on the caudal fin, normal to it, applied ``distan
 τ_ext = J_finᵀ F (components/tail/disturbance.py). Shapes: ``step``, ``sine`` (frequency, phase), ``random``
 (piecewise constant over ``hold``, uniform in ±F₀, seeded), ``none``; nothing before ``start_time``.
 The optional inputs ``q[i]`` give the pose for the Jacobian (straight tail if unconnected).
+The native twin holds ``shape`` as the index of its value in ``SHAPES`` and draws the random shape's values
+from the C twin of the counter-based generator (``counter_rng.h``).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ class TorqueDisturbance(BiouuvSlave):
         Var("caudal_moment", "output", 0.0, "N.m", "its moment about the caudal joint"),
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
+    STATIC_ATTRIBUTES = ("disturbance",)
 
     def setup(self) -> None:
         g = self.get
@@ -54,7 +57,7 @@ class TorqueDisturbance(BiouuvSlave):
             start_time=g("start_time"),
             frequency=g("frequency"),
             phase=g("phase"),
-            seed=int(g("seed")),
+            seed=g("seed"),
             hold=g("hold"),
             distance=g("distance"),
         )

@@ -305,11 +305,19 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
     return get_values((Instance *)c, vr, nvr, 'B', NULL, NULL, value);
 }
+/* String variables: parameters with choices, held in v as the index of the value among them */
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    (void)vr;
-    return error_((Instance *)c, "%s: no String variables", MODEL_NAME);
+    Instance *inst = (Instance *)c;
+    size_t i;
+    for (i = 0; i < nvr; i++) {
+        if (vr[i] >= N_VARS || VAR_TYPE[vr[i]] != 'S') {
+            logf_(inst, fmi2Error, "logStatusError", "%s: value reference %u is not a String variable", MODEL_NAME,
+                  (unsigned)vr[i]);
+            return fmi2Error;
+        }
+        value[i] = CHOICE_NAME[VAR_CHOICE_FIRST[vr[i]] + (int)inst->v[vr[i]]];
+    }
+    return fmi2OK;
 }
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
     return set_values((Instance *)c, vr, nvr, 'R', value, NULL, NULL);
@@ -321,10 +329,28 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     return set_values((Instance *)c, vr, nvr, 'B', NULL, NULL, value);
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    (void)value;
-    if (nvr == 0) return fmi2OK;
-    (void)vr;
-    return error_((Instance *)c, "%s: no String variables", MODEL_NAME);
+    Instance *inst = (Instance *)c;
+    size_t i;
+    for (i = 0; i < nvr; i++) {
+        fmi2ValueReference r = vr[i];
+        int k, found = -1;
+        if (r >= N_VARS || VAR_TYPE[r] != 'S') {
+            logf_(inst, fmi2Error, "logStatusError", "%s: value reference %u is not a String variable", MODEL_NAME,
+                  (unsigned)r);
+            return fmi2Error;
+        }
+        for (k = 0; k < VAR_CHOICE_COUNT[r] && value[i]; k++)
+            if (strcmp(value[i], CHOICE_NAME[VAR_CHOICE_FIRST[r] + k]) == 0) found = k;
+        if (found < 0) {
+            logf_(inst, fmi2Error, "logStatusError", "%s: %s = '%s' is not one of its choices", MODEL_NAME, VAR_NAME[r],
+                  value[i] ? value[i] : "(null)");
+            return fmi2Error;
+        }
+        double index = (double)found;
+        fmi2Status status = set_values(inst, &r, 1, 'S', &index, NULL, NULL);
+        if (status != fmi2OK) return status;
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior) {
