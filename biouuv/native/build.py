@@ -67,6 +67,7 @@ NATIVE_COMPONENTS = (
     "TailController",
     "JointSensor",
     "TorqueDisturbance",
+    "SpineWaveLoads",
 )
 #: the C twin of components/counter_rng.py, shipped in sources/ by the FMUs with seeded draws
 COUNTER_RNG = Path(__file__).resolve().parents[2] / "components" / "counter_rng.h"

@@ -130,6 +130,10 @@ for _op, _ufunc in (
     setattr(ca.SX, f"__r{_op}__", _array_aware(f"__r{_op}__", _ufunc, reflected=True))
 with contextlib.suppress(AttributeError):  # older CasADi has no numpy mode
     ca.GlobalOptions.setNumpyMode(-1)  # the legacy behaviour, without its notice
+# CasADi simplifies expressions as it builds them ((a + b) − a → b, 0 + a → a), which is algebra, not IEEE
+# arithmetic: a changed link length then moved the stations' differences by an ulp from Python's. Off: the
+# graph holds the operations Python made, in its order.
+ca.GlobalOptions.setSimplificationOnTheFly(False)
 
 
 class TraceError(Exception):

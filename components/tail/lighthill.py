@@ -65,11 +65,23 @@ def section_depth(x: ArrayLike, p: TailParameters) -> FloatArray:
 
 def section_depth_slope(x: ArrayLike, p: TailParameters) -> FloatArray:
     """ds/dx [-], piecewise constant (the slope of the segment containing x; right limit at stations)."""
-    x = np.asarray(x, dtype=float)
-    st = np.asarray(p.stations)
-    slopes = np.diff(p.section_depths) / np.diff(st)
-    idx = np.clip(np.searchsorted(st, x, side="right") - 1, 0, N_LINKS - 1)
-    return slopes[idx]
+    x = xp.asarray(x)
+    st = xp.asarray(p.stations)
+    slopes = np.diff(xp.asarray(p.section_depths)) / np.diff(st)
+    if not xp.is_symbolic(x, st, slopes):
+        idx = np.clip(np.searchsorted(st, x, side="right") - 1, 0, N_LINKS - 1)
+        return slopes[idx]
+
+    def one(v: object) -> object:  # the same segment: the last station at or before v (clipped to 0..3)
+        out = slopes[0]
+        for j in range(1, N_LINKS):
+            out = xp.choose(v >= st[j], lambda j=j: slopes[j], lambda out=out: out)
+        return out
+
+    out = np.empty(x.shape, dtype=object)
+    for idx, v in np.ndenumerate(x):
+        out[idx] = one(v)
+    return out
 
 
 def added_mass_per_length(x: ArrayLike, p: TailParameters) -> FloatArray:
@@ -448,14 +460,14 @@ class SpineWave:
 
     def derivatives(self, x: ArrayLike, t: ArrayLike) -> dict[str, FloatArray]:
         """y and its partial derivatives y_t, y_tt, y_x, y_xt, y_xx at broadcast (x, t)."""
-        x = np.asarray(x, dtype=float)
-        t = np.asarray(t, dtype=float)
+        x = xp.asarray(x)
+        t = xp.asarray(t)
         k, om = self.k, self.omega
         amp = self.c1 * x + self.c2 * x * x
         damp = self.c1 + 2.0 * self.c2 * x
         ddamp = 2.0 * self.c2
         ph = k * x - om * t
-        s, c = np.sin(ph), np.cos(ph)
+        s, c = xp.sin(ph), xp.cos(ph)
         return {
             "y": amp * s,
             "y_t": -om * amp * c,
@@ -490,7 +502,7 @@ def continuous_joint_loads(
     wave (no concentrated forces). Gauss-Legendre per link (the integrand is smooth on each link; the
     node count is checked for convergence in the tests).
     """
-    t = np.atleast_1d(np.asarray(t, dtype=float))
+    t = xp.array([t]) if xp.is_symbolic(t) and not isinstance(t, np.ndarray) else np.atleast_1d(xp.asarray(t))
     x, w, _ = link_quadrature(p, nodes_per_link)
     ma = added_mass_per_length(x, p)
     dma = added_mass_per_length_slope(x, p)
@@ -500,4 +512,4 @@ def continuous_joint_loads(
     wrel_x = d["y_xt"] + U * d["y_xx"]
     f = -ma * wrel_t - U * (dma * wrel + ma * wrel_x)  # (n, nodes)
     arm, _ = deflection_basis(x, p)  # (nodes, 4)
-    return (f * w) @ arm
+    return xp.dot(f * w, arm)  # summed node by node (the same bits traced)

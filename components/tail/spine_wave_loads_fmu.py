@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.fmu_variables import ALL_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.lighthill import SpineWave, continuous_joint_loads
 from biouuv.components.tail.parameters import DEFAULT_SPEED, N_LINKS
@@ -59,14 +60,17 @@ class SpineWaveLoads(BiouuvSlave):
 
     def _loads(self, t: float):
         """Loads at time t for the current U (the step and the outputs after it share one evaluation)."""
-        key = (t, float(self.get("U")))
+        U = self.get("U")
+        if xp.is_symbolic(t, U):  # traced (the native twin): no memo
+            return continuous_joint_loads(self.params, self.wave, t, U)[0]
+        key = (t, float(U))
         if self._cache is None or self._cache[0] != key:
             self._cache = (key, continuous_joint_loads(self.params, self.wave, key[0], key[1])[0])
         return self._cache[1]
 
     def step(self, t: float, h: float) -> None:
         loads = self._loads(t + h)
-        if all(math.isfinite(v) for v in loads):
+        if xp.is_symbolic(loads) or all(math.isfinite(v) for v in loads):
             self.window.add(loads, h)
 
     def compute_outputs(self, t: float) -> None:

@@ -139,7 +139,31 @@ def test_unknown_shape_refused(native_fmus: dict[str, Path], tmp_path: Path) -> 
 
 
 #: (scenario, stop time): every scenario whose components all have native twins, shortened past their events
-SCENARIO_RUNS = [("vcuuv_noise", 2.0), ("vcuuv_noise_disturbance", 3.5), ("vcuuv_disturbance", 3.5)]
+SCENARIO_RUNS = [
+    ("vcuuv_noise", 2.0),
+    ("vcuuv_noise_disturbance", 3.5),
+    ("vcuuv_disturbance", 3.5),
+    ("vcuuv_hydro_discrete_vs_continuous", 1.5),  # past its 1 s window's first turn-over
+]
+
+
+def test_spine_wave_loads_native_equals_pythonfmu(fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path) -> None:
+    """SpineWaveLoads (the continuous strip integral on the spine wave, the running amplitudes) with changed
+    wave, geometry and window parameters and a varying speed: the same bits; the loads move."""
+    start = {"c1": 0.1, "wavelength": 2.5, "frequency": 1.3, "link_length[2]": 0.3, "averaging_time": 0.05}
+    rows = {}
+    for flavour, path in (("py", fmu_dir / "SpineWaveLoads.fmu"), ("c", native_fmus["SpineWaveLoads"])):
+        wave = Slave(path, tmp_path / flavour, start)
+        out, t = [], 0.0
+        for _ in range(200):
+            wave.set("U", 2.0 + 0.5 * math.sin(4 * t))
+            out.append(wave.read())
+            wave.fmu.doStep(t, 1e-3)
+            t += 1e-3
+        wave.close()
+        rows[flavour] = np.array(out)
+    assert np.array_equal(rows["py"], rows["c"])
+    assert np.ptp(rows["c"][:, 0]) > 0.0
 
 
 @pytest.mark.parametrize(("name", "stop"), SCENARIO_RUNS)
