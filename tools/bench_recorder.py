@@ -2,9 +2,16 @@
 block writes of an earlier recorder, measured side by side (alternating, median of 5) in one run:
 
     python tools/bench_recorder.py [--base issue12] [--rows 100000] [--columns 8]
+    python tools/bench_recorder.py --split results/vcuuv_tracking/results.csv
 
 The earlier recorder is read from git (``git show BASE:biouuv/cosim/recorder.py``). Prints µs per row and
 the ratio; nothing is asserted.
+
+``--split CSV``: where this tree's :meth:`CsvRecorder.append` spends its time on the rows of a real
+``results.csv`` (issue 18: a native step's cost is mostly recording): the whole ``append`` (one ``write`` per
+row), the same rows formatted without writing (``repr`` of every number joined, as ``append`` formats them), a
+``write`` per row of the already formatted lines, and one ``repr`` of a block of 64 rows (list repr: the same
+digits) for comparison; median of 5, alternating.
 """
 
 from __future__ import annotations
@@ -46,12 +53,62 @@ def _us_per_row(cls: type, folder: Path, rows: int, columns: int) -> float:
     return (time.perf_counter() - t0) / rows * 1e6
 
 
+def _split(csv_path: Path, folder: Path) -> None:
+    import numpy as np
+
+    from biouuv.cosim.recorder import read_results
+
+    data = read_results(csv_path)
+    columns = [c for c in data if c != "time"]
+    times = data["time"].tolist()
+    rows = [tuple(r) for r in np.column_stack([data[c] for c in columns]).tolist()]
+    n = len(rows)
+    lines = [(",".join(map(repr, [t, *r])) + "\n").encode() for t, r in zip(times, rows, strict=True)]
+
+    def append() -> None:
+        recorder = CsvRecorder(folder / "results.csv", columns)
+        for t, r in zip(times, rows, strict=True):
+            recorder.append(t, r)
+        recorder.close()
+
+    def formatting() -> None:
+        for t, r in zip(times, rows, strict=True):
+            (",".join([repr(t), *map(repr, r)]) + "\n").encode()
+
+    def writes() -> None:
+        recorder = CsvRecorder(folder / "results.csv", columns)
+        for line in lines:
+            recorder._write(line)
+        recorder.close()
+
+    def block_repr() -> None:
+        for k in range(0, n, 64):
+            repr(rows[k : k + 64])
+
+    cases = {"append (format + write)": append, "format only": formatting, "write only": writes}
+    cases["repr of 64-row blocks"] = block_repr
+    got: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(5):
+        for name, case in cases.items():
+            t0 = time.perf_counter()
+            case()
+            got[name].append((time.perf_counter() - t0) / n * 1e6)
+    print(f"{csv_path}: {n} rows, {len(columns) + 1} numbers a row, median of 5 (alternating)")
+    for name, values in got.items():
+        print(f"  {name:<26} {statistics.median(values):8.2f} µs per row")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", default="issue12")
     parser.add_argument("--rows", type=int, default=100_000)
     parser.add_argument("--columns", type=int, default=8)
+    parser.add_argument("--split", type=Path, metavar="CSV", help="where append's time goes, on this results.csv")
     args = parser.parse_args()
+    if args.split is not None:
+        with tempfile.TemporaryDirectory() as tmp:
+            _split(args.split, Path(tmp))
+        return
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         old = _old_recorder(args.base, folder)
