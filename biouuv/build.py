@@ -241,11 +241,11 @@ def source_hash(component: Component) -> str:
     return digest.hexdigest()
 
 
-def read_stamp(fmu: Path) -> dict | None:
-    """The build stamp stored in an FMU built by us, or None."""
+def read_stamp(fmu: Path, member: str = STAMP_NAME) -> dict | None:
+    """The build stamp stored in an FMU built by us (the archive member ``member``), or None."""
     try:
         with zipfile.ZipFile(fmu) as archive:
-            return json.loads(archive.read(STAMP_NAME))
+            return json.loads(archive.read(member))
     except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError):
         return None
 

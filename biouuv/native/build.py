@@ -55,6 +55,7 @@ from pathlib import Path
 
 import biouuv
 from biouuv.build import BuildError, Component, complete_model_description, discover_components, source_hash
+from biouuv.build import read_stamp as read_build_stamp
 from biouuv.slave import BiouuvSlave
 
 RUNTIME_DIR = Path(__file__).resolve().parent / "runtime"
@@ -357,11 +358,8 @@ def compile_sources(generated: Generated, work: Path) -> Path:
 
 
 def read_stamp(fmu: Path) -> dict | None:
-    try:
-        with zipfile.ZipFile(fmu) as archive:
-            return json.loads(archive.read(STAMP_NAME))
-    except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError):
-        return None
+    """The native build stamp stored in an FMU built by us, or None."""
+    return read_build_stamp(fmu, STAMP_NAME)
 
 
 def is_up_to_date(component: Component, fmu: Path) -> bool:
