@@ -120,31 +120,26 @@ def _elementwise(op: Callable[[Any], Any], x: Any) -> Any:
     return op(x)
 
 
-def cos(x: Any) -> Any:
-    """cos x (``math.cos`` for a float, numpy for a float array)."""
-    if type(x) is float or isinstance(x, _NUMBER):
-        return math.cos(x)
-    if isinstance(x, np.ndarray) and x.dtype != object:
-        return np.cos(x)
-    return _elementwise(lambda v: math.cos(v) if isinstance(v, _NUMBER) else SYMBOLIC.cos(v), x)
+def _unary(name: str, number_op: Callable[[float], float], array_op: np.ufunc) -> Callable[[Any], Any]:
+    """The function ``name`` of numbers (``number_op``, e.g. ``math.cos``), float arrays (``array_op``) and
+    symbols (the registered symbolic operation of that name), elementwise in object arrays."""
+
+    def op(x: Any) -> Any:
+        if type(x) is float or isinstance(x, _NUMBER):
+            return number_op(x)
+        if isinstance(x, np.ndarray) and x.dtype != object:
+            return array_op(x)
+        symbolic = getattr(SYMBOLIC, name)
+        return _elementwise(lambda v: number_op(v) if isinstance(v, _NUMBER) else symbolic(v), x)
+
+    op.__name__ = op.__qualname__ = name
+    op.__doc__ = f"{name} x (``math.{name}`` for a number, numpy for a float array, the symbol's {name} otherwise)."
+    return op
 
 
-def sin(x: Any) -> Any:
-    """sin x (``math.sin`` for a float, numpy for a float array)."""
-    if type(x) is float or isinstance(x, _NUMBER):
-        return math.sin(x)
-    if isinstance(x, np.ndarray) and x.dtype != object:
-        return np.sin(x)
-    return _elementwise(lambda v: math.sin(v) if isinstance(v, _NUMBER) else SYMBOLIC.sin(v), x)
-
-
-def sqrt(x: Any) -> Any:
-    """√x (``math.sqrt`` for a float)."""
-    if type(x) is float or isinstance(x, _NUMBER):
-        return math.sqrt(x)
-    if isinstance(x, np.ndarray) and x.dtype != object:
-        return np.sqrt(x)
-    return _elementwise(lambda v: math.sqrt(v) if isinstance(v, _NUMBER) else SYMBOLIC.sqrt(v), x)
+cos = _unary("cos", math.cos, np.cos)
+sin = _unary("sin", math.sin, np.sin)
+sqrt = _unary("sqrt", math.sqrt, np.sqrt)
 
 
 def choose(condition: Any, if_true: Callable[[], Any], if_false: Callable[[], Any]) -> Any:

@@ -28,14 +28,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from collections.abc import Callable
-from datetime import UTC, datetime
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -279,21 +277,10 @@ def bench_sweep(repeat: int, samples: int, workers: int, tmp: Path) -> list[dict
 
 
 def machine() -> dict:
-    cpu = platform.processor() or ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "nproc": os.cpu_count(),
-        "cpu": cpu,
-        "python": platform.python_version(),
-        "date": datetime.now(UTC).isoformat(timespec="seconds"),
-        "load": load(),
-    }
+    """The machine (``bench_sweep.machine``: CPUs, model, Python, date) and the load now."""
+    from bench_sweep import machine as describe  # tools/ is on sys.path when this script runs
+
+    return {**describe(), "load": load()}
 
 
 def report(result: dict) -> str:

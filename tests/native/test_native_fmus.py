@@ -45,6 +45,24 @@ def read_results(path: Path) -> tuple[list[str], np.ndarray]:
     return rows[0], np.array([[float(x) for x in row] for row in rows[1:]])
 
 
+def run_both_flavours(path: Path, stop: float, fmu_dir: Path, tmp: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Run the scenario file ``path`` to ``stop`` with the pythonfmu FMUs, then with the native twins; both runs
+    must reach ``stop`` without error (a shortened run's own checks may fail: that is not the point here).
+    Returns (header, pythonfmu rows, native rows), the two with the same header and shape."""
+    scenario = load_scenario(path)
+    results = {}
+    for flavour, native in (("pythonfmu", False), ("native", True)):
+        out = tmp / flavour
+        options = RunOptions(out_dir=out, plot=False, progress=False, stop=stop, native=native, fmu_dir=fmu_dir)
+        result = run_scenario(scenario, options)
+        assert result.summary["time_reached"] == pytest.approx(stop), result.summary.get("error")
+        assert not result.summary.get("error"), result.summary["error"]
+        results[flavour] = read_results(out / "results.csv")
+    (header, a), (header_native, b) = results["pythonfmu"], results["native"]
+    assert header == header_native and a.shape == b.shape
+    return header, a, b
+
+
 class Slave:
     """One FMU instance driven directly through fmpy (no master)."""
 
@@ -125,17 +143,8 @@ def test_scenario_native_equals_pythonfmu(
     name: str, stop: float, fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
 ) -> None:
     """The scenario in both flavours: every recorded signal agrees (to the bit; at least to 1e-10)."""
-    scenario = load_scenario(SCENARIOS / f"{name}.yaml")
-    results = {}
-    for flavour, native in (("pythonfmu", False), ("native", True)):
-        out = tmp_path / flavour
-        options = RunOptions(out_dir=out, plot=False, progress=False, stop=stop, native=native, fmu_dir=fmu_dir)
-        result = run_scenario(scenario, options)
-        # a short run: checks meant for the full one may fail or see no sample; the run itself must complete
-        assert result.summary["time_reached"] == pytest.approx(stop) and not result.summary.get("error"), result.status
-        results[flavour] = read_results(out / "results.csv")
-    (head_py, py), (head_c, c) = results["pythonfmu"], results["native"]
-    assert head_py == head_c and py.shape == c.shape and py.shape[0] == round(stop / 1e-3) + 1
+    head_py, py, c = run_both_flavours(SCENARIOS / f"{name}.yaml", stop, fmu_dir, tmp_path)
+    assert py.shape[0] == round(stop / 1e-3) + 1
     worst = relative_errors(py, c).max(axis=0)
     assert worst.max() <= CRITERION, {h: w for h, w in zip(head_py, worst, strict=True) if w > CRITERION}
     differing = [h for h, column in zip(head_py, (py != c).T, strict=True) if column.any()]

@@ -16,10 +16,7 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from support import SCENARIOS
-from test_native_fmus import CRITERION, Slave, read_results, relative_errors
-
-from biouuv.cosim.engine import RunOptions, run_scenario
-from biouuv.scenario import load_scenario
+from test_native_fmus import CRITERION, Slave, relative_errors, run_both_flavours
 
 
 def test_traced_rint_is_half_even_to_the_bit() -> None:
@@ -171,16 +168,8 @@ def test_scenario_native_equals_pythonfmu(
     name: str, stop: float, fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
 ) -> None:
     """The scenario in both flavours: every recorded signal within the issue's criterion, and the same bits."""
-    scenario = load_scenario(SCENARIOS / f"{name}.yaml")
-    results = {}
-    for flavour, native in (("pythonfmu", False), ("native", True)):
-        out = tmp_path / flavour
-        options = RunOptions(out_dir=out, plot=False, progress=False, stop=stop, native=native, fmu_dir=fmu_dir)
-        result = run_scenario(scenario, options)
-        assert result.summary["time_reached"] == pytest.approx(stop) and not result.summary.get("error")
-        results[flavour] = read_results(out / "results.csv")
-    (head_py, py), (head_c, c) = results["pythonfmu"], results["native"]
-    assert head_py == head_c and py.shape == c.shape and py.shape[0] == round(stop / 1e-3) + 1
+    head_py, py, c = run_both_flavours(SCENARIOS / f"{name}.yaml", stop, fmu_dir, tmp_path)
+    assert py.shape[0] == round(stop / 1e-3) + 1
     worst = relative_errors(py, c).max(axis=0)
     assert worst.max() <= CRITERION, {h: w for h, w in zip(head_py, worst, strict=True) if w > CRITERION}
     differing = [h for h, column in zip(head_py, (py != c).T, strict=True) if column.any()]

@@ -17,7 +17,6 @@ the mean-sampling loop 7.3 s; nearly all of it the pythonfmu flavour.
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -27,19 +26,11 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from support import SCENARIOS
-
-from biouuv.cosim.engine import RunOptions, run_scenario
-from biouuv.scenario import load_scenario
+from test_native_fmus import relative_errors, run_both_flavours
 
 CRITERION = 1e-10
 ROUND_OFF_FLOOR = 1e-12  # absolute, for signals that are zero to round-off in both flavours
 STOP = 10.0
-
-
-def _read(path: Path) -> tuple[list[str], np.ndarray]:
-    with open(path, newline="") as handle:
-        rows = list(csv.reader(handle))
-    return rows[0], np.array([[float(x) for x in row] for row in rows[1:]])
 
 
 def _nl_loop_of_depth_step(tmp: Path) -> Path:
@@ -59,22 +50,6 @@ def _nl_loop_of_depth_step(tmp: Path) -> Path:
     return path
 
 
-def _both_flavours(path: Path, fmu_dir: Path, tmp: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
-    scenario = load_scenario(path)
-    results = {}
-    for flavour, native in (("pythonfmu", False), ("native", True)):
-        out = tmp / flavour
-        options = RunOptions(out_dir=out, plot=False, progress=False, stop=STOP, native=native, fmu_dir=fmu_dir)
-        result = run_scenario(scenario, options)
-        # shortened: the scenario's own checks (settling at 30 s, means after 40 s) are not the point here
-        assert result.summary["time_reached"] == pytest.approx(STOP), result.summary.get("error")
-        assert not result.summary.get("error"), result.summary["error"]
-        results[flavour] = _read(out / "results.csv")
-    (header, a), (header_n, b) = results["pythonfmu"], results["native"]
-    assert header == header_n and a.shape == b.shape
-    return header, a, b
-
-
 @pytest.mark.parametrize(
     "name", ["nrl_depth_step", "nrl_depth_step_6dof", "nrl_open_loop_ribs", "nrl_fin_force_modes", "nl_mean"]
 )
@@ -83,12 +58,10 @@ def test_nrl_scenario_native_equals_pythonfmu(
 ) -> None:
     """Every recorded signal of the NRL scenario (10 s) agrees between the flavours (criterion in the docstring)."""
     path = _nl_loop_of_depth_step(tmp_path) if name == "nl_mean" else SCENARIOS / f"{name}.yaml"
-    header, a, b = _both_flavours(path, fmu_dir, tmp_path)
+    header, a, b = run_both_flavours(path, STOP, fmu_dir, tmp_path)
     assert a.shape[0] >= STOP / 0.05
     span = a.max(axis=0) - a.min(axis=0)
-    scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1e-3 * span)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rel = np.where(a == b, 0.0, np.abs(a - b) / scale)
+    rel = relative_errors(a, b)
     failures = []
     for i, column in enumerate(header):
         round_off = np.abs(a[:, i]).max() < ROUND_OFF_FLOOR and np.abs(b[:, i]).max() < ROUND_OFF_FLOOR
