@@ -9,9 +9,9 @@ the ratio; nothing is asserted.
 
 ``--split CSV``: where this tree's :meth:`CsvRecorder.append` spends its time on the rows of a real
 ``results.csv`` (issue 18: a native step's cost is mostly recording): the whole ``append`` (one ``write`` per
-row), the same rows formatted without writing (``repr`` of every number joined, as ``append`` formats them), a
-``write`` per row of the already formatted lines, and one ``repr`` of a block of 64 rows (list repr: the same
-digits) for comparison; median of 5, alternating.
+row), the same rows formatted without writing (``format_numbers``, as ``append`` formats them), a ``write`` per
+row of the already formatted lines, and for comparison ``repr`` of every number joined (the recorder before
+orjson) and one ``repr`` of a block of 64 rows (list repr: the same digits); median of 5, alternating.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def _us_per_row(cls: type, folder: Path, rows: int, columns: int) -> float:
 def _split(csv_path: Path, folder: Path) -> None:
     import numpy as np
 
-    from biouuv.cosim.recorder import read_results
+    from biouuv.cosim.recorder import format_numbers, read_results
 
     data = read_results(csv_path)
     columns = [c for c in data if c != "time"]
@@ -71,7 +71,13 @@ def _split(csv_path: Path, folder: Path) -> None:
             recorder.append(t, r)
         recorder.close()
 
+    arrays = [np.array([t, *r]) for t, r in zip(times, rows, strict=True)]
+
     def formatting() -> None:
+        for line in arrays:
+            format_numbers(line) + b"\n"
+
+    def formatting_repr() -> None:
         for t, r in zip(times, rows, strict=True):
             (",".join([repr(t), *map(repr, r)]) + "\n").encode()
 
@@ -86,6 +92,7 @@ def _split(csv_path: Path, folder: Path) -> None:
             repr(rows[k : k + 64])
 
     cases = {"append (format + write)": append, "format only": formatting, "write only": writes}
+    cases["repr of each number"] = formatting_repr
     cases["repr of 64-row blocks"] = block_repr
     got: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(5):

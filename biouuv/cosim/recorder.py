@@ -4,8 +4,15 @@ Each row is written to the operating system as soon as its communication point i
 ``write``), so whatever ends the process — a crash or ``os._exit`` inside an in-process FMU, SIGKILL — the
 file holds every row up to the last completed point. A write that fails (a full disk, a file-size limit) is
 undone to the last whole row (``ftruncate``) and raised as :class:`~biouuv.outputs.OutputWriteError`: the
-file never ends in half a row. Numbers are written with Python's shortest round-trip ``repr``, so the same
-run gives a byte-identical file.
+file never ends in half a row.
+
+Numbers are written as their shortest round-trip decimal (the fewest digits that read back to the same double,
+the digits Python's ``repr`` gives), so the file holds every value exactly and the same run gives a
+byte-identical file. The row is formatted by orjson's numpy writer in one call (≈ 2 µs for 50 numbers against
+≈ 33 µs for ``repr`` of each, ``tools/bench_recorder.py --split``); its spelling differs from ``repr`` only in
+the exponent (``1e-6``, not ``1e-06``) and in writing 1e-5 ≤ |x| < 1e-4 positionally (``0.00002143``);
+``tests/platform/test_recorder_format.py`` checks exactness and that spelling. A row holding NaN or ±inf, which
+JSON cannot spell, is written with ``repr`` (``nan``, ``inf``).
 
 Rows are also buffered in a preallocated numpy block for the block listeners (the checks), which receive
 each block as arrays; memory does not grow with the run's length. A flush (handing the buffered rows to the
@@ -24,12 +31,23 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
+import orjson
 
 from biouuv.outputs import OutputWriteError
 
 BlockListener = Callable[[np.ndarray, np.ndarray], None]  # (times, block[rows, columns])
 #: the (folded) FMI types recorded as text: quoted in the CSV, NaN in the numeric blocks the checks see
 TEXT_TYPES = ("String", "Binary")
+_NUMPY = orjson.OPT_SERIALIZE_NUMPY
+
+
+def format_numbers(values: np.ndarray) -> bytes:
+    """``values`` (a C-contiguous float64 vector) as comma-separated shortest round-trip decimals, no newline
+    (module docstring: orjson's spelling; NaN and ±inf as ``repr`` spells them)."""
+    text = orjson.dumps(values, option=_NUMPY)
+    if b"null" in text:  # NaN or ±inf: JSON has no spelling for them
+        return ",".join(map(repr, values.tolist())).encode("ascii")
+    return text[1:-1]
 
 
 class CsvRecorder:
@@ -40,8 +58,12 @@ class CsvRecorder:
         self.path = Path(path)
         self.columns = list(columns)
         self.text_columns = list(text_columns)
-        self.block = np.empty((block_rows, len(self.columns)))
-        self.times = np.empty(block_rows)
+        self._text_cells = [c + 1 for c in self.text_columns]  # in a line, after the time
+        # one row of the file per row of _lines (time first), so a row is formatted in one call; times and block
+        # are views of it for the listeners
+        self._lines = np.empty((block_rows, 1 + len(self.columns)))
+        self.times = self._lines[:, 0]
+        self.block = self._lines[:, 1:]
         self.rows = 0
         self.rows_written = 0
         self.last_time: float | None = None
@@ -90,11 +112,17 @@ class CsvRecorder:
             i = self.rows
             self.times[i] = t
             self.block[i] = row
-            cells = [repr(float(t)), *map(repr, self.block[i].tolist())]
-            for column in self.text_columns:
-                value = (texts or {}).get(column)
-                cells[column + 1] = "" if value is None else _quoted(str(value))
-            self._write((",".join(cells) + "\n").encode("utf-8"))  # raises before the row counts: not on disk
+            if self.text_columns:  # their cells hold NaN in the block: format zeros there, then put the texts in
+                numbers = self._lines[i].copy()
+                numbers[self._text_cells] = 0.0
+                cells = format_numbers(numbers).split(b",")
+                for column in self.text_columns:
+                    value = (texts or {}).get(column)
+                    cells[column + 1] = b"" if value is None else _quoted(str(value)).encode("utf-8")
+                line = b",".join(cells)
+            else:
+                line = format_numbers(self._lines[i])
+            self._write(line + b"\n")  # raises before the row counts: not on disk
             self.rows = i + 1
             self.rows_written += 1
             self.last_time = self.last_written = float(t)
