@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 FIXTURES = ROOT / "build" / "fixtures"
@@ -122,3 +124,43 @@ def state_round_trip(fmu_path: Path, steps: int = 40, h: float = 1e-3, seed: int
     fmu.terminate()
     fmu.freeInstance()
     return first, again
+
+
+#: the issue-18 agreement criterion between the pythonfmu and native flavours (see :func:`relative_errors`)
+NATIVE_CRITERION = 1e-10
+#: absolute, for a signal that is zero to round-off in both flavours (the NRL vehicle's lateral states under
+#: symmetric flapping, ~1e-19, whose range is round-off too: their relative error compares two residues)
+ROUND_OFF_FLOOR = 1e-12
+
+
+def relative_errors(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a − b| / max(|a|, |b|, 1e-3 × the signal's range), per column (issue 18's criterion); 0 where equal."""
+    span = np.max(a, axis=0) - np.min(a, axis=0)
+    scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1e-3 * span)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(a == b, 0.0, np.abs(a - b) / scale)
+
+
+def read_results_table(path: Path) -> tuple[list[str], np.ndarray]:
+    """``results.csv`` as (header, rows × columns of floats)."""
+    import csv
+
+    with open(path, newline="") as handle:
+        rows = list(csv.reader(handle))
+    return rows[0], np.array([[float(x) for x in row] for row in rows[1:]])
+
+
+def native_disagreements(header: list[str], a: np.ndarray, b: np.ndarray) -> list[str]:
+    """The columns where the native rows ``b`` differ from the pythonfmu rows ``a`` beyond NATIVE_CRITERION
+    (relative, :func:`relative_errors`) or, for a signal below ROUND_OFF_FLOOR in both, beyond that floor
+    (absolute): ``"column: worst error"`` each; empty when they agree."""
+    rel = relative_errors(a, b)
+    failures = []
+    for i, column in enumerate(header):
+        if np.abs(a[:, i]).max() < ROUND_OFF_FLOOR and np.abs(b[:, i]).max() < ROUND_OFF_FLOOR:
+            error, limit = float(np.abs(a[:, i] - b[:, i]).max()), ROUND_OFF_FLOOR
+        else:
+            error, limit = float(rel[:, i].max()), NATIVE_CRITERION
+        if not error <= limit:
+            failures.append(f"{column}: {error:.3g}")
+    return failures

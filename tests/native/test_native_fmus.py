@@ -9,7 +9,6 @@ the least the issue's criterion, 1e-10 relative to max(|value|, 1e-3 of the sign
 
 from __future__ import annotations
 
-import csv
 import math
 import subprocess
 import xml.etree.ElementTree as ET
@@ -22,27 +21,14 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
-from support import SCENARIOS, run_cli
+from support import NATIVE_CRITERION, SCENARIOS, read_results_table, relative_errors, run_cli
 
 from biouuv.cosim.engine import RunOptions, run_scenario
 from biouuv.native.build import NATIVE_COMPONENTS
 from biouuv.scenario import load_scenario
 
-CRITERION = 1e-10
-
-
-def relative_errors(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a − b| / max(|a|, |b|, 1e-3 × the signal's range), per column (the issue's criterion); 0 where equal."""
-    span = np.max(a, axis=0) - np.min(a, axis=0)
-    scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1e-3 * span)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(a == b, 0.0, np.abs(a - b) / scale)
-
-
-def read_results(path: Path) -> tuple[list[str], np.ndarray]:
-    with open(path, newline="") as handle:
-        rows = list(csv.reader(handle))
-    return rows[0], np.array([[float(x) for x in row] for row in rows[1:]])
+CRITERION = NATIVE_CRITERION
+read_results = read_results_table
 
 
 def run_both_flavours(path: Path, stop: float, fmu_dir: Path, tmp: Path) -> tuple[list[str], np.ndarray, np.ndarray]:

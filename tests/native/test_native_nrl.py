@@ -9,27 +9,24 @@ absolute floor of 1e-12 instead: its relative error compares two round-off resid
 Measured: to the bit with the fins' mean and mean + sinusoid forces; with the time-history table between its
 grid points (CasADi's interpolant forms its weights in its own order) to 3e-14 over 10 s, 2.1e-13 over 80 s.
 
-Scenarios, shortened to 10 s for CI; ``nrl_depth_step``'s nonlinear loop also with the controller's ``mean``
-sampling (the scenarios use ``instant``). Each test runs both flavours (``pytest --durations``, loaded 2-core
-machine, -n 2): fin_force_modes 14.6 s, open_loop_ribs 12.8 s, depth_step 11.1 s, depth_step_6dof 7.3 s,
-the mean-sampling loop 7.3 s; nearly all of it the pythonfmu flavour.
+The shipped scenarios are compared over their whole length in tests/test_scenarios.py (the same criterion,
+tests/support.py ``native_disagreements``); here ``nrl_depth_step``'s nonlinear loop with the controller's
+``mean`` sampling (the scenarios use ``instant``), 10 s: 7.3 s for both flavours (``pytest --durations``, loaded
+2-core machine, -n 2), nearly all of it the pythonfmu flavour.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
-from support import SCENARIOS
-from test_native_fmus import relative_errors, run_both_flavours
+from support import SCENARIOS, native_disagreements
+from test_native_fmus import run_both_flavours
 
-CRITERION = 1e-10
-ROUND_OFF_FLOOR = 1e-12  # absolute, for signals that are zero to round-off in both flavours
 STOP = 10.0
 
 
@@ -50,29 +47,18 @@ def _nl_loop_of_depth_step(tmp: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize(
-    "name", ["nrl_depth_step", "nrl_depth_step_6dof", "nrl_open_loop_ribs", "nrl_fin_force_modes", "nl_mean"]
-)
-def test_nrl_scenario_native_equals_pythonfmu(
-    name: str, fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
+def test_nrl_mean_sampling_loop_native_equals_pythonfmu(
+    fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
 ) -> None:
-    """Every recorded signal of the NRL scenario (10 s) agrees between the flavours (criterion in the docstring)."""
-    path = _nl_loop_of_depth_step(tmp_path) if name == "nl_mean" else SCENARIOS / f"{name}.yaml"
+    """Every recorded signal of nrl_depth_step's nonlinear loop with the controller sampling the stroke means
+    (10 s) agrees between the flavours (criterion in the docstring). The shipped NRL scenarios themselves are
+    compared over their whole length by tests/test_scenarios.py."""
+    name = "nrl_depth_step_nl_mean"
+    path = _nl_loop_of_depth_step(tmp_path)
     header, a, b = run_both_flavours(path, STOP, fmu_dir, tmp_path)
     assert a.shape[0] >= STOP / 0.05
     span = a.max(axis=0) - a.min(axis=0)
-    rel = relative_errors(a, b)
-    failures = []
-    for i, column in enumerate(header):
-        round_off = np.abs(a[:, i]).max() < ROUND_OFF_FLOOR and np.abs(b[:, i]).max() < ROUND_OFF_FLOOR
-        if round_off:
-            error = float(np.abs(a[:, i] - b[:, i]).max())
-            ok = error <= ROUND_OFF_FLOOR
-        else:
-            error = float(rel[:, i].max())
-            ok = error <= CRITERION
-        if not ok:
-            failures.append(f"{column}: {error:.3g}")
+    failures = native_disagreements(header, a, b)
     assert not failures, f"{name}: signals beyond the criterion: {failures}"
     moving = [c for i, c in enumerate(header) if span[i] > 1e-3 and c != "time"]
     assert moving, "the scenario moved nothing: the comparison would say nothing"
