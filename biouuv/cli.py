@@ -151,6 +151,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         progress=False if args.no_progress else None,
         build=not args.no_build,
         native=args.native,
+        chain=False if args.python_stepping else None,
     )
     system = bind_scenario(scenario, options)
     if args.plan:
@@ -233,6 +234,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--native",
         action="store_true",
         help="run named components as their native twins (fmus/native/; results in results/<name>_native/)",
+    )
+    p.add_argument(
+        "--python-stepping",
+        action="store_true",
+        help="with --native: call the FMUs from the master's Python loop, not in one C call per step (comparison)",
     )
     p.add_argument("--plan", action="store_true", help="print the coupling plan and exit")
     p.set_defaults(func=_cmd_run)

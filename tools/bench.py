@@ -451,14 +451,15 @@ def run_raw_ctypes_loop(path: Path) -> tuple[float, int, float]:
     return elapsed, n_steps, final
 
 
-def run_master_last(path: Path) -> tuple[float, int, float]:
-    """(stepping seconds, steps, the last recorded value of the last column) of one run of our master."""
+def run_master_last(path: Path, chain: bool = False) -> tuple[float, int, float]:
+    """(stepping seconds, steps, the last recorded value of the last column) of one run of our master; with
+    ``chain``, a step's FMI calls are one C call (biouuv/cosim/chain.py)."""
     from biouuv.cosim.engine import RunOptions, bind_scenario, run_bound
     from biouuv.cosim.recorder import read_results
     from biouuv.scenario import load_scenario
 
     with tempfile.TemporaryDirectory() as out:
-        options = RunOptions(out_dir=Path(out), plot=False, progress=False)
+        options = RunOptions(out_dir=Path(out), plot=False, progress=False, chain=chain)
         result = run_bound(bind_scenario(load_scenario(path), options), options)
         if result.status not in ("ok", "check_failed"):
             raise RuntimeError(f"{path}: {result.summary['error']}")
@@ -486,18 +487,24 @@ def bench_native(repeat: int, tmp: Path, steps: int = 20000) -> list[dict]:
                     elapsed, done, finals["master"] = run_master_last(p)
                     return elapsed / done
 
+                def chained(p: Path = path, finals: dict = finals) -> float:
+                    elapsed, done, finals["chain"] = run_master_last(p, chain=True)
+                    return elapsed / done
+
                 def raw(p: Path = path, finals: dict = finals) -> float:
                     elapsed, done, finals["raw"] = run_raw_ctypes_loop(p)
                     return elapsed / done
 
-                pairs = [(ours(), raw()) for _ in range(repeat)]  # alternating: a busy machine slows both
+                runs = [(ours(), chained(), raw()) for _ in range(repeat)]  # alternating: load slows all three
                 rows.append(
                     {
                         "case": f"{n} C FMUs ({fmi}), {'every output recorded' if record_all else 'no recording'}",
-                        "master_us_per_step": statistics.median(a for a, _ in pairs) * 1e6,
-                        "raw_ctypes_us_per_step": statistics.median(b for _, b in pairs) * 1e6,
-                        "ratio": statistics.median(a / b for a, b in pairs),  # of each pair run side by side
-                        "same_result": finals.get("master") == finals.get("raw"),
+                        "master_us_per_step": statistics.median(a for a, _, _ in runs) * 1e6,
+                        "chain_us_per_step": statistics.median(c for _, c, _ in runs) * 1e6,
+                        "raw_ctypes_us_per_step": statistics.median(b for _, _, b in runs) * 1e6,
+                        "ratio": statistics.median(a / b for a, _, b in runs),  # of each set run side by side
+                        "chain_ratio": statistics.median(c / b for _, c, b in runs),
+                        "same_result": finals.get("master") == finals.get("raw") == finals.get("chain"),
                     }
                 )
     return rows

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from biouuv.checks import CheckResult, Metric
+from biouuv.cosim import chain
 from biouuv.cosim.binding import BoundComponent, BoundSystem, bind, bind_experiment, expand
 from biouuv.cosim.execution import Execution
 from biouuv.cosim.failure import (
@@ -90,6 +91,9 @@ class RunOptions:
     build: bool = True
     #: named components run as their native twins (fmus/native/, biouuv.native); results go to <name>_native/
     native: bool = False
+    #: step a chain of plain FMI 2 FMUs in one C call (biouuv/cosim/chain.py): None (default) with ``native``,
+    #: True always (any FMI 2 FMUs), False never: the Python loop, FMU by FMU (the same calls; for comparison)
+    chain: bool | None = None
     log: Any = None  # callable(str) for progress messages; default: stderr
     #: rewrite summary.json with status "running" at most this often while stepping [s]; None: never
     status_interval: float | None = 2.0
@@ -120,6 +124,7 @@ def bind_scenario(scenario: Scenario, options: RunOptions | None = None) -> Boun
     paths = resolve_fmu_paths(
         scenario, fmu_dir, options.build, lambda message: _say(options, message), native=options.native
     )
+    _choose_stepping(fmu_dir, options)
     descriptions = load_descriptions(scenario, paths)
     try:
         return bind(scenario, descriptions, experiment)
@@ -127,6 +132,20 @@ def bind_scenario(scenario: Scenario, options: RunOptions | None = None) -> Boun
         for desc in {id(d): d for d in descriptions.values()}.values():
             desc.close()
         raise
+
+
+def _choose_stepping(fmu_dir: Path, options: RunOptions) -> None:
+    """Native runs (and ``chain=True``) step eligible chains in one C call (biouuv/cosim/chain.py), building
+    its library beside the native FMUs; other runs, and ``chain=False``, the Python loop."""
+    if not (options.chain if options.chain is not None else options.native):
+        chain.stop_using_library()
+        return
+    folder = fmu_dir / "native"
+    if options.build:
+        from biouuv.native.build import build_chain_library
+
+        build_chain_library(folder)
+    chain.use_library(folder)
 
 
 def run_bound(system: BoundSystem, options: RunOptions | None = None) -> RunResult:

@@ -121,6 +121,9 @@ class Node:
     #: what this node's non-Float64 connected outputs are read with (one per type) and the list they fill
     slow_getters: list[tuple[Callable[[], list[Any]], list[Any]]] = field(default_factory=list)
     buffer: Values | None = None  # the loop's buffer the ports are bound to (None: not bound)
+    #: called after every :meth:`rebuild_feed` (an algorithm that specialised its step for the feeds, such as
+    #: Gauss-Seidel's C chain, biouuv/cosim/chain.py, drops that specialisation)
+    on_change: list[Callable[[], None]] = field(default_factory=list)
 
     def advance(self, t: float, h: float, values: Values) -> str | None:
         """Set the inputs, step from ``t`` over ``h``, read the outputs (a Gauss-Seidel step of this node);
@@ -156,6 +159,8 @@ class Node:
                 self.advance = stepped  # type: ignore[method-assign]
             else:  # a wrapped instance: the generic advance, through its do_step
                 vars(self).pop("advance", None)
+        for changed in self.on_change:
+            changed()
 
     def wrap_instance(self, wrapper: Callable[[Any], Any]) -> None:
         """Step through ``wrapper(instance)`` from now on — an instance whose do_step does more than the C

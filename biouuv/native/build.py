@@ -400,10 +400,38 @@ def build_native_component(component: Component, out_dir: Path, force: bool = Fa
 
 
 def build_native(names: list[str] | None, out_dir: Path, force: bool = False) -> list[tuple[str, Path, bool]]:
-    """Build the named native FMUs (all with a native twin if None); returns (name, path, rebuilt) each."""
+    """Build the named native FMUs (all with a native twin if None) and the master's chain library
+    (:func:`build_chain_library`); returns (name, path, rebuilt) for each FMU."""
     components = discover_components()
     selected = names or list(NATIVE_COMPONENTS)
     for n in selected:
         if n not in components:
             raise NativeBuildError(f"unknown component {n!r}; native: {', '.join(NATIVE_COMPONENTS)}")
-    return [(n, *build_native_component(components[n], out_dir, force)) for n in selected]
+    built = [(n, *build_native_component(components[n], out_dir, force)) for n in selected]
+    build_chain_library(out_dir, force)
+    return built
+
+
+def build_chain_library(out_dir: Path, force: bool = False) -> Path:
+    """gcc ``biouuv_chain.c`` (the master's one-call Gauss-Seidel step, biouuv/cosim/chain.py) into
+    ``out_dir/biouuv_chain-<digest>.so`` unless it is there; older builds of it are removed."""
+    from biouuv.cosim.chain import SOURCE, library_name
+
+    target = out_dir / library_name()
+    if target.is_file() and not force:
+        return target
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        raise NativeBuildError("the master's chain library: gcc not found on PATH (needed for the native FMUs)")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    partial = target.with_suffix(".so.tmp")
+    result = subprocess.run(
+        [gcc, *CFLAGS, str(SOURCE), "-o", str(partial)], capture_output=True, text=True, check=False
+    )
+    if result.returncode != 0:
+        raise NativeBuildError(f"the master's chain library: gcc failed:\n{result.stderr.strip()}")
+    partial.replace(target)
+    for old in out_dir.glob("biouuv_chain-*.so"):
+        if old != target:
+            old.unlink(missing_ok=True)
+    return target

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from biouuv.cosim import chain
 from biouuv.cosim.algorithms.base import Algorithm, PlanContext, has_feedthrough, register_algorithm
 
 if TYPE_CHECKING:
@@ -35,10 +36,25 @@ class GaussSeidel(Algorithm):
         super().__init__(*args, **kwargs)
         #: every FMU steps at the base rate: each node's advance (set inputs, step, read outputs) in turn
         self._single_rate = all(node.rate == 1 for node in self.nodes)
+        #: the whole step in one C call (biouuv/cosim/chain.py) while every node is eligible; None: not
+        #: (yet) decided, False: the Python loop. Dropped when a node's feeds change (events).
+        self._chain_possible = self._single_rate and not self.loop_nodes
+        self._chain: chain.ChainStep | bool | None = None if self._chain_possible else False
+        for node in self.nodes:
+            node.on_change.append(self._feeds_changed)
+
+    def _feeds_changed(self) -> None:
+        if self._chain_possible:
+            self._chain = None
 
     def step(self, n: int, t: float, values: Values) -> str | None:
         h = self.h
         request = None
+        stepper = self._chain
+        if stepper is None:
+            stepper = self._chain = chain.chain_for(self.nodes) or False
+        if stepper is not False:
+            return stepper(t, h)
         if self._single_rate:
             for node in self.nodes:
                 said = node.advance(t, h, values)
