@@ -411,3 +411,26 @@ def unit_uniforms(seed: Any, stream: int, first: Any, count: int) -> Any:
 
         return draws(int(seed), stream, int(first), count)
     return DISCRETE.draws(seed, int(stream), first, int(count))
+
+
+# -- scalar min, max and an eager select (issue 18, the hydraulic actuator's valve and supply branches) ---------
+def smin(a: Any, b: Any) -> Any:
+    """min(a, b) of two scalars: the builtin for numbers, C ``fmin`` for symbols (the same for non-NaN values)."""
+    if not is_symbolic(a, b):
+        return min(a, b)
+    return DISCRETE.fmin(a, b)
+
+
+def smax(a: Any, b: Any) -> Any:
+    """max(a, b) of two scalars: the builtin for numbers, C ``fmax`` for symbols (the same for non-NaN values)."""
+    if not is_symbolic(a, b):
+        return max(a, b)
+    return SYMBOLIC.fmax(a, b)
+
+
+def select(condition: Any, if_true: Any, if_false: Any) -> Any:
+    """``if_true if condition else if_false`` of two already computed scalars (numbers: the Python expression;
+    a symbolic condition: ``if_else``). Use :func:`choose` when a branch must not be evaluated."""
+    if not is_symbolic(condition):
+        return if_true if condition else if_false
+    return SYMBOLIC.if_else(condition, if_true, if_false)

@@ -69,6 +69,7 @@ NATIVE_COMPONENTS = (
     "JointSensor",
     "TorqueDisturbance",
     "SpineWaveLoads",
+    "HydraulicActuator",
     *("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane", "PaperDivePlane"),  # NRL
 )
 #: the C twin of components/counter_rng.py, shipped in sources/ by the FMUs with seeded draws

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.hydraulics import (
     SLIDES_CAUDAL_TORQUE,
     HydraulicActuators,
@@ -121,8 +122,8 @@ class HydraulicActuator(BiouuvSlave):
         act = self.actuators
         act.hold(self.get("tau_cmd"), self.get("q"), self.get("qd"))
         self.arm = act.arm
-        n = int(self.get("substeps"))
-        self.state = act.integrate(self.state, h, n if n > 0 else None)
+        n = self.get("substeps")
+        self.state = act.integrate(self.state, h, xp.select(n > 0, n, act.substeps(h)))
 
     def compute_outputs(self, t: float) -> None:
         act, y = self.actuators, self.state  # outputs depend on the state and the pose of the last step only
@@ -132,14 +133,14 @@ class HydraulicActuator(BiouuvSlave):
         self.set("tau", act.torque(y, self.arm))
         self.set("p_load", act.load_pressure(y))
         self.set("flow", 0.5 * (flows.q1 - flows.q2))
-        self.set("power", float(y[-1] * flows.pump))
+        self.set("power", xp.scalar(y[-1] * flows.pump))
         self.set("p_a", joints[:, 2])
         self.set("p_b", joints[:, 3])
         self.set("spool", joints[:, 0])
-        self.set("p_supply", float(y[-1]))
-        self.set("pump_flow", float(flows.pump))
-        self.set("piston_area", np.asarray(d.piston_area))
-        self.set("rated_flow", np.asarray(d.rated_flow))
-        self.set("flow_limit", np.asarray(d.rated_flow) * np.sqrt(d.supply_pressure / d.rated_pressure_drop))
+        self.set("p_supply", xp.scalar(y[-1]))
+        self.set("pump_flow", xp.scalar(flows.pump))
+        self.set("piston_area", xp.asarray(d.piston_area))
+        self.set("rated_flow", xp.asarray(d.rated_flow))
+        self.set("flow_limit", xp.asarray(d.rated_flow) * xp.sqrt(d.supply_pressure / d.rated_pressure_drop))
         self.set("pump_capacity", d.pump_flow)
         self.set("accumulator_volume", d.accumulator_volume)

@@ -65,6 +65,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
 from biouuv.units import INCH, INCH_POUND_FORCE
 
 from .parameters import N_LINKS
@@ -128,15 +129,19 @@ class HydraulicDesign:
 
     def __post_init__(self) -> None:
         for name in ("rated_flow", "crank_radius", "base_distance", "piston_area", "stroke"):
-            values = tuple(float(v) for v in getattr(self, name))
+            values = tuple(xp.scalar(v) for v in getattr(self, name))
             if len(values) != N_LINKS:
                 raise ValueError(f"HydraulicDesign.{name} must have {N_LINKS} entries, got {len(values)}")
             object.__setattr__(self, name, values)
+        # the checks see numbers only: a traced (symbolic) field is a parameter of the native FMU, whose minimum
+        # (the FMU variable's ``min``) the runtime enforces before initialisation
         positive = ("bulk_modulus", "oil_density", "oil_viscosity", "supply_pressure", "regulation_band")
         for name in (*positive, "valve_bandwidth", "valve_damping", "rated_pressure_drop", "line_volume"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"HydraulicDesign.{name} must be > 0, got {getattr(self, name)}")
-        if any(r <= 0.0 for r in self.crank_radius) or any(d <= 0.0 for d in self.base_distance):
+            value = getattr(self, name)
+            if not xp.is_symbolic(value) and not value > 0.0:
+                raise ValueError(f"HydraulicDesign.{name} must be > 0, got {value}")
+        lengths = (*self.crank_radius, *self.base_distance)
+        if not xp.is_symbolic(lengths) and any(v <= 0.0 for v in lengths):
             raise ValueError("HydraulicDesign: crank radii and base distances must be > 0")
 
     # -- derived constants
@@ -148,7 +153,7 @@ class HydraulicDesign:
     @property
     def valve_gain(self) -> FloatArray:
         """K = Q_r / √(ΔP_r/2) per joint [m³/(s √Pa)]."""
-        return np.asarray(self.rated_flow) / math.sqrt(0.5 * self.rated_pressure_drop)
+        return xp.asarray(self.rated_flow) / math.sqrt(0.5 * self.rated_pressure_drop)
 
     @property
     def transition_pressure(self) -> float:
@@ -159,12 +164,12 @@ class HydraulicDesign:
     @property
     def centre_volume(self) -> FloatArray:
         """V_c = V_d + A S/2, each chamber's volume at mid-stroke [m³]."""
-        return self.dead_volume + np.asarray(self.piston_area) * np.asarray(self.stroke) / 2.0
+        return self.dead_volume + xp.asarray(self.piston_area) * xp.asarray(self.stroke) / 2.0
 
     @property
     def pressure_gain(self) -> FloatArray:
         """K_p of the inner loop [1]: crossover at ω_c = 0.36 ω_v (module docstring)."""
-        k_q = self.valve_gain * math.sqrt(0.5 * self.supply_pressure)
+        k_q = self.valve_gain * xp.sqrt(0.5 * self.supply_pressure)
         omega_c = CROSSOVER_RATIO * self.omega_v
         return omega_c * self.supply_pressure * self.centre_volume / (2.0 * self.bulk_modulus * k_q)
 
@@ -177,8 +182,8 @@ class HydraulicDesign:
 # ---- linkage ------------------------------------------------------------------------------------------
 def cylinder_length(q: ArrayLike, design: HydraulicDesign) -> FloatArray:
     """L(q) = √(D² + r² − 2 r D sin q) [m] per joint."""
-    r, d = np.asarray(design.crank_radius), np.asarray(design.base_distance)
-    return np.sqrt(d * d + r * r - 2.0 * r * d * np.sin(np.asarray(q, dtype=float)))
+    r, d = xp.asarray(design.crank_radius), xp.asarray(design.base_distance)
+    return xp.sqrt(d * d + r * r - 2.0 * r * d * xp.sin(xp.asarray(q)))
 
 
 def piston_displacement(q: ArrayLike, design: HydraulicDesign) -> FloatArray:
@@ -188,9 +193,9 @@ def piston_displacement(q: ArrayLike, design: HydraulicDesign) -> FloatArray:
 
 def moment_arm(q: ArrayLike, design: HydraulicDesign, length: FloatArray | None = None) -> FloatArray:
     """a(q) = dz/dq = r D cos q / L(q) [m/rad] per joint (``length``: L(q) if already computed)."""
-    r, d = np.asarray(design.crank_radius), np.asarray(design.base_distance)
+    r, d = xp.asarray(design.crank_radius), xp.asarray(design.base_distance)
     length = cylinder_length(q, design) if length is None else length
-    return r * d * np.cos(np.asarray(q, dtype=float)) / length
+    return r * d * xp.cos(xp.asarray(q)) / length
 
 
 # ---- sizing ---------------------------------------------------------------------------------------------
@@ -218,25 +223,30 @@ def design_actuators(
       (absolute; the accumulator makers' rule), isentropic gas: V₀ = ΔV / ((P₀/P_min)^{1/n} − (P₀/P_s)^{1/n}).
 
     ``changes`` override fields of ``base`` (default :class:`HydraulicDesign`) before sizing.
+
+    Written for numbers and for symbols (the native twin computes the sizing in C at initialisation from the
+    parameters, :mod:`biouuv.components.backend`): the sums run in index order (``dot``, ``total``, a cumulative
+    sum), the running minimum and the maximum are exact whatever their order.
     """
     design = replace(base or HydraulicDesign(), **changes)  # type: ignore[arg-type]
-    torque = np.asarray(torque, dtype=float).reshape(N_LINKS)
+    torque = xp.asarray(torque).reshape(N_LINKS)
     rates = np.asarray(rates, dtype=float).reshape(-1, N_LINKS)
     peak_rate = np.abs(rates).max(axis=0)
-    if np.any(torque <= 0.0) or np.any(peak_rate <= 0.0) or not period > 0.0:
+    numbers = not xp.is_symbolic(torque, period)  # traced: the FMU variables' minima keep the torques > 0
+    if (numbers and (np.any(torque <= 0.0) or not period > 0.0)) or np.any(peak_rate <= 0.0):
         raise ValueError("design_actuators: design torques, peak rates and the period must be > 0")
     p_s = design.supply_pressure
     arm0 = moment_arm(np.zeros(N_LINKS), design)
     area = 1.3 * torque / (arm0 * p_s)
     reach = np.full(N_LINKS, design.joint_range)
-    stroke = 2.0 * np.maximum(np.abs(piston_displacement(reach, design)), np.abs(piston_displacement(-reach, design)))
+    stroke = 2.0 * xp.maximum(np.abs(piston_displacement(reach, design)), np.abs(piston_displacement(-reach, design)))
     no_load_flow = area * arm0 * peak_rate / math.sqrt(1.0 - 1.0 / 1.3)
-    rated_flow = 1.1 * no_load_flow * math.sqrt(design.rated_pressure_drop / p_s)
-    demand = np.abs(rates) @ (area * arm0) + N_LINKS * design.tare_flow
-    pump = 1.1 * float(demand.mean())
+    rated_flow = 1.1 * no_load_flow * xp.sqrt(design.rated_pressure_drop / p_s)
+    demand = xp.dot(np.abs(rates), area * arm0) + N_LINKS * design.tare_flow
+    pump = 1.1 * xp.scalar(xp.total(demand) / len(demand))  # the mean demand
     dt = period / len(demand)
-    volume = np.cumsum(np.tile(demand - pump, 2)) * dt  # oil drawn from the accumulator so far
-    deficit = float(np.max(volume - np.minimum.accumulate(np.minimum(volume, 0.0))))
+    volume = np.cumsum(np.tile(demand - pump, 2)) * dt  # oil drawn from the accumulator so far (in order)
+    deficit = _largest(volume - _running_minimum(volume))
     p_top, p_min = p_s + ATMOSPHERE, 0.9 * p_s + ATMOSPHERE
     p_0 = 0.9 * p_min
     n = design.polytropic_exponent
@@ -250,6 +260,27 @@ def design_actuators(
         accumulator_volume=v_0,
         accumulator_precharge=p_0 - ATMOSPHERE,
     )
+
+
+def _running_minimum(values: FloatArray) -> FloatArray:
+    """m_k = min(0, v_0, …, v_k) (numbers: numpy; symbols: a chain of ``fmin``; exact either way)."""
+    if not xp.is_symbolic(values):
+        return np.minimum.accumulate(np.minimum(values, 0.0))
+    out, low = [], 0.0
+    for v in values:
+        low = xp.smin(low, v)
+        out.append(low)
+    return xp.array(out)
+
+
+def _largest(values: FloatArray) -> float:
+    """max_k v_k (numbers: numpy; symbols: a chain of ``fmax``; exact either way)."""
+    if not xp.is_symbolic(values):
+        return float(np.max(values))
+    top = values[0]
+    for v in values[1:]:
+        top = xp.smax(top, v)
+    return top
 
 
 def hydraulic_modes(design: HydraulicDesign, mass_matrix: ArrayLike) -> FloatArray:
@@ -315,6 +346,16 @@ class _Evaluation(NamedTuple):
     corner: float
 
 
+def _pick(condition: bool, if_true: float, if_false: float) -> float:
+    """``if_true if condition else if_false`` (the numeric twin of :func:`backend.select`, without its check)."""
+    return if_true if condition else if_false
+
+
+MAX_TRACED_SUBSTEPS = 8
+"""Sub-steps the native twin's step is generated for (:meth:`HydraulicActuators.integrate`): any count up to it
+runs exactly, so a communication step h ≤ 8/ω_v (3.4 ms at the default 370 Hz valve) with the automatic count."""
+
+
 class HydraulicActuators:
     """The four valve-cylinder actuators and their supply (the ``HydraulicActuator`` FMU's physics).
 
@@ -327,22 +368,24 @@ class HydraulicActuators:
 
     def __init__(self, design: HydraulicDesign) -> None:
         d = design
-        if min(d.piston_area) <= 0.0 or min(d.rated_flow) <= 0.0 or d.pump_flow <= 0.0:
+        sizes = (*d.piston_area, *d.rated_flow, d.pump_flow)
+        if not xp.is_symbolic(sizes) and min(sizes) <= 0.0:
             raise ValueError("HydraulicActuators: size the design first (design_actuators)")
         self.design = d
-        self.area = np.asarray(d.piston_area)
+        self.area = xp.asarray(d.piston_area)
         self.gain = d.valve_gain
         self.gain_per_pa = d.pressure_gain / d.supply_pressure  # K_p / P_s
         self.dt2 = d.transition_pressure**2
         self._k = self.gain.tolist()
         self._kps = self.gain_per_pa.tolist()
         self._length0 = cylinder_length(np.zeros(N_LINKS), d)
-        self._half = 0.5 * np.asarray(d.stroke)
+        self._half = 0.5 * xp.asarray(d.stroke)
+        self._symbolic = False
         self.hold(np.zeros(N_LINKS), np.zeros(N_LINKS), np.zeros(N_LINKS))
 
     def initial_state(self) -> FloatArray:
         """At rest: spools centred, both chambers at half the supply pressure, the supply at P_s."""
-        y = np.zeros(N_STATES)
+        y = xp.zeros(N_STATES, like=self.design.supply_pressure)
         joint_states(y)[:, 2:] = 0.5 * self.design.supply_pressure
         y[_SUPPLY] = self.design.supply_pressure
         return y
@@ -350,54 +393,66 @@ class HydraulicActuators:
     def hold(self, tau_cmd: ArrayLike, q: ArrayLike, qd: ArrayLike) -> None:
         """Inputs for the next step: everything that depends on them alone is computed once here."""
         d = self.design
-        q = np.asarray(q, dtype=float)
+        q = xp.asarray(q)
         length = cylinder_length(q, d)
         self.arm = moment_arm(q, d, length)
         z = self._length0 - length  # piston_displacement
-        stiff1 = d.bulk_modulus / (d.dead_volume + self.area * np.maximum(self._half + z, 0.0))  # β/V₁
-        stiff2 = d.bulk_modulus / (d.dead_volume + self.area * np.maximum(self._half - z, 0.0))  # β/V₂
-        motion = self.area * self.arm * np.asarray(qd, dtype=float)  # A ż [m³/s]
+        stiff1 = d.bulk_modulus / (d.dead_volume + self.area * xp.maximum(self._half + z, 0.0))  # β/V₁
+        stiff2 = d.bulk_modulus / (d.dead_volume + self.area * xp.maximum(self._half - z, 0.0))  # β/V₂
+        motion = self.area * self.arm * xp.asarray(qd)  # A ż [m³/s]
         p_s = d.supply_pressure
-        self.p_cmd = np.clip(np.asarray(tau_cmd, dtype=float) / (self.area * self.arm), -p_s, p_s)
+        self.p_cmd = xp.clip(xp.asarray(tau_cmd) / (self.area * self.arm), -p_s, p_s)
         need = motion + d.leakage * self.p_cmd
-        drop = np.maximum(p_s - np.sign(need) * self.p_cmd, 0.1 * p_s)
-        x_ff = need / (self.gain * np.sqrt(0.5 * drop))
+        sign = xp.indicator(need, ">", 0.0) - xp.indicator(0.0, ">", need)  # np.sign(need), also for symbols
+        drop = xp.maximum(p_s - sign * self.p_cmd, 0.1 * p_s)
+        x_ff = need / (self.gain * xp.sqrt(0.5 * drop))
         columns = (stiff1, stiff2, motion, self.p_cmd, x_ff)
         self._held = list(zip(*(c.tolist() for c in columns), strict=True))
+        self._symbolic = xp.is_symbolic(*columns)
 
     def _pump(self, p_sup: float) -> tuple[float, float]:
         """(Q_p, dQ_p/dP_sup) of the pressure-compensated pump."""
         d = self.design
         frac = (d.supply_pressure + 0.5 * d.regulation_band - p_sup) / d.regulation_band
-        if frac >= 1.0:
-            return d.pump_flow, 0.0
-        if frac <= 0.0:
-            return 0.0, 0.0
-        return d.pump_flow * frac, -d.pump_flow / d.regulation_band
+        return xp.choose(
+            frac >= 1.0,
+            lambda: (d.pump_flow, 0.0),
+            lambda: xp.choose(
+                frac <= 0.0, lambda: (0.0, 0.0), lambda: (d.pump_flow * frac, -d.pump_flow / d.regulation_band)
+            ),
+        )
 
     def _capacitance(self, p_sup: float) -> tuple[float, float]:
         """(C, dC/dP) of the supply line and the accumulator [m³/Pa, m³/Pa²]."""
         d = self.design
-        c, dc = d.line_volume / d.bulk_modulus, 0.0
+        c = d.line_volume / d.bulk_modulus
         p_abs, p0_abs = p_sup + ATMOSPHERE, d.accumulator_precharge + ATMOSPHERE
-        if d.accumulator_volume > 0.0 and p_abs > p0_abs:
+
+        def with_gas() -> tuple[float, float]:
             n = d.polytropic_exponent
             gas = d.accumulator_volume * (p0_abs / p_abs) ** (1.0 / n) / (n * p_abs)
-            c += gas
-            dc = -(1.0 + 1.0 / n) * gas / p_abs
-        return c, dc
+            return c + gas, -(1.0 + 1.0 / n) * gas / p_abs
+
+        def line_only() -> tuple[float, float]:
+            return c, 0.0
+
+        return xp.choose(d.accumulator_volume > 0.0, lambda: xp.choose(p_abs > p0_abs, with_gas, line_only), line_only)
 
     def command(self, y: FloatArray) -> FloatArray:
         """Valve command u = clip(x_ff + K_p (p_L,cmd − p_L)/P_s, ±1) of the inner pressure loop."""
         s = joint_states(y)
-        x_ff = np.array([h[4] for h in self._held])
-        return np.clip(x_ff + self.gain_per_pa * (self.p_cmd - (s[:, 2] - s[:, 3])), -1.0, 1.0)
+        x_ff = xp.array([h[4] for h in self._held])
+        return xp.clip(x_ff + self.gain_per_pa * (self.p_cmd - (s[:, 2] - s[:, 3])), -1.0, 1.0)
 
     def _evaluate(self, y: ArrayLike, jacobian: bool) -> _Evaluation:
         """ẏ, the flows, and (if asked) the Jacobian's entries, sharing every intermediate (module docstring)."""
         d = self.design
         values = y.tolist() if isinstance(y, np.ndarray) else list(y)
         p_sup = values[_SUPPLY]
+        if self._symbolic or xp.is_symbolic(values):  # traced: the branches as selections (backend)
+            lo, hi, pick, root = xp.smin, xp.smax, xp.select, xp.sqrt
+        else:  # numbers: the builtins, a Python conditional (the same values, a few times faster)
+            lo, hi, pick, root = min, max, _pick, math.sqrt
         w = d.omega_v
         w2, damping, c_l, dt2 = w * w, 2.0 * d.valve_damping * w, d.leakage, self.dt2
         rates = [0.0] * N_STATES
@@ -408,20 +463,20 @@ class HydraulicActuators:
             a1, a2, motion, p_cmd, x_ff = self._held[j]
             k, kps = self._k[j], self._kps[j]
             raw_u = x_ff + kps * (p_cmd - (p1 - p2))
-            opening = min(1.0, max(-1.0, x))
+            opening = lo(1.0, hi(-1.0, x))
             fwd = opening >= 0.0
-            dp1 = p_sup - p1 if fwd else p1  # across the land that feeds / drains chamber 1
-            dp2 = p2 if fwd else p_sup - p2
+            dp1 = pick(fwd, p_sup - p1, p1)  # across the land that feeds / drains chamber 1
+            dp2 = pick(fwd, p2, p_sup - p2)
             sq1, sq2 = dp1 * dp1 + dt2, dp2 * dp2 + dt2
-            r1, r2 = 1.0 / math.sqrt(math.sqrt(sq1)), 1.0 / math.sqrt(math.sqrt(sq2))
+            r1, r2 = 1.0 / root(root(sq1)), 1.0 / root(root(sq2))
             ko = k * opening
             q1, q2 = ko * dp1 * r1, -ko * dp2 * r2
             leak = c_l * (p1 - p2)
             rates[4 * j] = v
-            rates[4 * j + 1] = w2 * (min(1.0, max(-1.0, raw_u)) - x) - damping * v
+            rates[4 * j + 1] = w2 * (lo(1.0, hi(-1.0, raw_u)) - x) - damping * v
             rates[4 * j + 2] = a1 * (q1 - motion - leak)
             rates[4 * j + 3] = a2 * (q2 + motion + leak)
-            supply = q1 if fwd else q2
+            supply = pick(fwd, q1, q2)
             q1s.append(q1)
             q2s.append(q2)
             supplies.append(supply)
@@ -429,18 +484,18 @@ class HydraulicActuators:
             if jacobian:
                 dg1 = (0.5 * dp1 * dp1 + dt2) * r1 / sq1  # g'(Δ) = (Δ²/2 + Δ_t²)/(Δ² + Δ_t²)^(5/4)
                 dg2 = (0.5 * dp2 * dp2 + dt2) * r2 / sq2
-                inside = 1.0 if abs(x) < 1.0 else 0.0
+                inside = pick(abs(x) < 1.0, 1.0, 0.0)
                 dq1_dx, dq2_dx = k * dp1 * r1 * inside, -k * dp2 * r2 * inside
-                sign = -1.0 if fwd else 1.0
+                sign = pick(fwd, -1.0, 1.0)
                 dq1_dp1, dq2_dp2 = sign * ko * dg1, sign * ko * dg2
-                dq1_ds, dq2_ds = (ko * dg1, 0.0) if fwd else (0.0, -ko * dg2)
-                du = kps if abs(raw_u) < 1.0 else 0.0  # −∂u/∂p₁ = ∂u/∂p₂
+                dq1_ds, dq2_ds = pick(fwd, ko * dg1, 0.0), pick(fwd, 0.0, -ko * dg2)
+                du = pick(abs(raw_u) < 1.0, kps, 0.0)  # −∂u/∂p₁ = ∂u/∂p₂
                 blocks.append(
                     (w2 * du, a1 * dq1_dx, a1 * (dq1_dp1 - c_l), a1 * c_l, a2 * dq2_dx, a2 * c_l, a2 * (dq2_dp2 - c_l))
                 )
                 columns.append((a1 * dq1_ds, a2 * dq2_ds))
-                rows.append((dq1_dx, dq1_dp1, 0.0) if fwd else (dq2_dx, 0.0, dq2_dp2))
-                supply_slope += dq1_ds if fwd else dq2_ds
+                rows.append((pick(fwd, dq1_dx, dq2_dx), pick(fwd, dq1_dp1, 0.0), pick(fwd, 0.0, dq2_dp2)))
+                supply_slope += pick(fwd, dq1_ds, dq2_ds)
         q_p, dq_p = self._pump(p_sup)
         cap, dcap = self._capacitance(p_sup)
         net = q_p - supply_sum - N_LINKS * d.tare_coefficient * p_sup
@@ -453,12 +508,12 @@ class HydraulicActuators:
 
     def rhs(self, y: FloatArray) -> FloatArray:
         """ẏ for the held inputs (module docstring)."""
-        return np.array(self._evaluate(y, jacobian=False).rates)
+        return xp.array(self._evaluate(y, jacobian=False).rates)
 
     def flows(self, y: FloatArray) -> Flows:
         """The valve, supply and pump flows of a state."""
         e = self._evaluate(y, jacobian=False)
-        return Flows(np.array(e.q1), np.array(e.q2), np.array(e.supply), e.pump)
+        return Flows(xp.array(e.q1), xp.array(e.q2), xp.array(e.supply), e.pump)
 
     def jacobian(self, y: FloatArray) -> FloatArray:
         """∂ẏ/∂y as a dense (17, 17) matrix (the integrator uses its structure instead)."""
@@ -478,8 +533,9 @@ class HydraulicActuators:
         return jac
 
     def substeps(self, h: float) -> int:
-        """Sub-steps for a step h: each at most 1/ω_v (accuracy of the spool dynamics; ROS2 is stable at any)."""
-        return max(1, math.ceil(h * self.design.omega_v))
+        """Sub-steps for a step h: each at most 1/ω_v (accuracy of the spool dynamics; ROS2 is stable at any):
+        max(1, ⌈h ω_v⌉), written as −⌊−h ω_v⌋ so that a traced h gives the same integer (C ``floor``)."""
+        return xp.smax(1, -xp.floor(-(h * self.design.omega_v)))
 
     def _linear_solver(self, e: _Evaluation, s: float):
         """A solver of (I − s J) k = r for the Jacobian of ``e``, by elimination in its structure: per joint
@@ -526,22 +582,41 @@ class HydraulicActuators:
 
         return solve
 
+    def _ros2(self, state: list[float], dt: float) -> list[float]:
+        """One ROS2 step of dt from ``state`` (module docstring)."""
+        e = self._evaluate(state, jacobian=True)
+        solve = self._linear_solver(e, ROS2_GAMMA * dt)
+        k1 = solve(e.rates)
+        mid = self._evaluate([a + dt * b for a, b in zip(state, k1, strict=True)], jacobian=False).rates
+        k2 = solve([a - 2.0 * b for a, b in zip(mid, k1, strict=True)])
+        return [a + dt * (1.5 * b + 0.5 * c) for a, b, c in zip(state, k1, k2, strict=True)]
+
     def integrate(self, y: FloatArray, h: float, substeps: int | None = None) -> FloatArray:
-        """y at t + h by ROS2 (module docstring) with the inputs held; ``substeps`` default :meth:`substeps`:
+        """y at t + h by n ROS2 sub-steps of dt = h/n (module docstring) with the inputs held; ``substeps`` n,
+        default :meth:`substeps`:
 
         (I − γ dt J) k₁ = f(y),  (I − γ dt J) k₂ = f(y + dt k₁) − 2 k₁,  y ← y + dt (3/2 k₁ + 1/2 k₂)
+
+        Traced (a symbolic n or h, the native twin): a loop cannot run a symbolic number of times, so the
+        generated step takes :data:`MAX_TRACED_SUBSTEPS` sub-steps of the same dt = h/n and keeps the state of
+        the n-th (sub-step k ≥ n is computed and discarded by a selection): the same operations on the same
+        numbers as the n numeric sub-steps, for every n ≤ the bound. n above the bound gives a non-finite state,
+        which the native FMU reports as a discarded step naming t and h (the pythonfmu FMU takes any n).
         """
-        n = self.substeps(h) if substeps is None else int(substeps)
-        dt = h / n
+        n = self.substeps(h) if substeps is None else substeps
         state = y.tolist()
-        for _ in range(n):
-            e = self._evaluate(state, jacobian=True)
-            solve = self._linear_solver(e, ROS2_GAMMA * dt)
-            k1 = solve(e.rates)
-            mid = self._evaluate([a + dt * b for a, b in zip(state, k1, strict=True)], jacobian=False).rates
-            k2 = solve([a - 2.0 * b for a, b in zip(mid, k1, strict=True)])
-            state = [a + dt * (1.5 * b + 0.5 * c) for a, b, c in zip(state, k1, k2, strict=True)]
-        return np.array(state)
+        if not xp.is_symbolic(n, h):
+            n = int(n)
+            dt = h / n
+            for _ in range(n):
+                state = self._ros2(state, dt)
+            return np.array(state)
+        dt = h / n
+        for k in range(MAX_TRACED_SUBSTEPS):
+            new = self._ros2(state, dt)
+            state = new if k == 0 else [xp.select(n > k, a, b) for a, b in zip(new, state, strict=True)]
+        beyond = n > MAX_TRACED_SUBSTEPS
+        return xp.array([xp.select(beyond, math.nan, a) for a in state])
 
     def torque(self, y: FloatArray, arm: FloatArray | None = None) -> FloatArray:
         """τ = A (p₁ − p₂) a(q) [N m] with the moment arms ``arm`` (default: those of the held pose)."""
