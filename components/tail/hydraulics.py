@@ -449,7 +449,7 @@ class HydraulicActuators:
         d = self.design
         values = y.tolist() if isinstance(y, np.ndarray) else list(y)
         p_sup = values[_SUPPLY]
-        if self._symbolic or xp.is_symbolic(values):  # traced: the branches as selections (backend)
+        if self._symbolic or xp.is_symbolic(values[0], p_sup):  # traced: the branches as selections (backend)
             lo, hi, pick, root = xp.smin, xp.smax, xp.select, xp.sqrt
         else:  # numbers: the builtins, a Python conditional (the same values, a few times faster)
             lo, hi, pick, root = min, max, _pick, math.sqrt
