@@ -18,6 +18,12 @@ Integration: ROS2 (L-stable Rosenbrock, exact Jacobian) on ``substeps`` sub-step
 (0: automatic, each at most 1/ω_v). The outputs are functions of the state and of the pose held at the
 start of the last step (no direct feedthrough), so a Gauss-Seidel master steps the actuator before the
 plant and the plant integrates the torque the actuator reached.
+
+Native twin (``biouuv build --native``): every parameter stays free; the sizing runs in the generated C at
+initialisation. The step is generated for at most ``MAX_TRACED_SUBSTEPS`` (8) sub-steps, the n-th state kept by
+selection (:meth:`~biouuv.components.tail.hydraulics.HydraulicActuators.integrate`), so the two flavours take the
+same sub-steps for any n ≤ 8 (``substeps``, or automatic: h ≤ 8/ω_v, 3.4 ms at 370 Hz); a step needing more is a
+discarded step of the native FMU (the pythonfmu FMU takes any count).
 """
 
 from __future__ import annotations
