@@ -434,3 +434,32 @@ def select(condition: Any, if_true: Any, if_false: Any) -> Any:
     if not is_symbolic(condition):
         return if_true if condition else if_false
     return SYMBOLIC.if_else(condition, if_true, if_false)
+
+
+# -- refusals with a reason (the native FMUs' initialisation names why a parameter combination is refused) ------
+class _Refusals:
+    """The hook that records a traced refusal (installed by :func:`register_refusal`; ``None`` until then)."""
+
+    record: Callable[[Any, str, Any], None] | None = None
+
+
+REFUSALS = _Refusals()
+
+
+def register_refusal(record: Callable[[Any, str, Any], None]) -> None:
+    """Install the recorder of traced refusals (the native generator, once)."""
+    REFUSALS.record = record
+
+
+def refuse(condition: Any, message: str, value: Any = None) -> Any:
+    """A parameter combination ``setup`` refuses when ``condition`` holds, with the reason ``message``.
+
+    Numbers: returns ``bool(condition)`` (the caller raises its own error, which can quote every value).
+    Symbols: recorded for the native FMU, whose initialisation then fails logging ``message`` (and
+    ``value``, a number or expression of the parameters, as "(got …)"); returns ``condition``.
+    """
+    if not is_symbolic(condition):
+        return bool(condition)
+    if REFUSALS.record is not None:
+        REFUSALS.record(condition, message, value)
+    return condition

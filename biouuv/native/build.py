@@ -134,6 +134,7 @@ def _tables(
     windows: list[int],
     structural: dict[str, float],
     draws: list[tuple[int, int]] = (),  # type: ignore[assignment]
+    refusals: list[str] = (),  # type: ignore[assignment]
 ) -> str:
     """model_tables.h: the VARIABLES table and the generated functions' sizes, for biouuv_fmi2.c."""
     name = cls.__name__
@@ -192,6 +193,10 @@ def _tables(
         f"#define MODEL_DRAWS {name}_draws\n" if draws else "",
         _array("unsigned long long", "DRAW_STREAM", [f"{s}ULL" for s, _ in draws]),
         _array("int", "DRAW_COUNT", [str(c) for _, c in draws]),
+        # refusals with a reason: MODEL_REFUSALS(v) gives (flag, value) each, REFUSAL_TEXT the reason
+        f"#define N_REFUSALS {len(refusals)}\n",
+        f"#define MODEL_REFUSALS {name}_refusals\n" if refusals else "",
+        _array("char *const", "REFUSAL_TEXT", [_c_string(m) for m in refusals]),
         "#endif\n",
     ]
     return "".join(lines)
@@ -245,6 +250,8 @@ def generate(component: Component, digest: str) -> Generated:
     functions = {"init": f_init, "step": f_step, "outputs": f_out}
     if trace.requests is not None:
         functions["draws"] = trace.requests
+    if trace.refusal_check is not None:
+        functions["refusals"] = trace.refusal_check
     with tempfile.TemporaryDirectory(prefix="biouuv_native_") as tmp:
         cg = ca.CodeGenerator(f"{name}_model.c", {"with_header": True, "casadi_real": "double"})
         for f in functions.values():
@@ -266,6 +273,7 @@ def generate(component: Component, digest: str) -> Generated:
         [w.width for w in trace.windows],
         structural,
         [(r.stream, r.count) for r in trace.draws],
+        [r.message for r in trace.refusals],
     )
     for runtime in RUNTIME_SOURCES:
         sources[runtime] = (RUNTIME_DIR / runtime).read_text()

@@ -64,6 +64,20 @@ def _draw(seed: Any, stream: int, first: Any, count: int) -> np.ndarray:
 
 backend.register_discrete(floor=ca.floor, fmin=ca.fmin, copysign=ca.copysign, fmod=ca.fmod, draws=_draw)
 
+
+@dataclass
+class Refusal:
+    """One call of :func:`backend.refuse` on symbols in ``setup``: the native FMU's initialisation evaluates
+    ``condition`` (a function of the parameters) and, if it holds, fails logging ``message`` (and ``value``)."""
+
+    condition: Any
+    message: str
+    value: Any = None
+
+
+_REFUSALS: list[Refusal] = []
+backend.register_refusal(lambda condition, message, value: _REFUSALS.append(Refusal(condition, message, value)))
+
 _CASADI_UFUNC = ca.SX.__array_ufunc__
 
 
@@ -204,6 +218,9 @@ class Trace:
     #: the seeded draws of ``outputs`` (a runtime primitive) and ``requests(t, x, v)`` -> (seed, first) each
     draws: list[DrawRequest] = field(default_factory=list)
     requests: ca.Function | None = None
+    #: the refusals of ``setup`` with their reasons and ``refusals(v)`` -> (flag, value) each
+    refusals: list[Refusal] = field(default_factory=list)
+    refusal_check: ca.Function | None = None
 
     @property
     def name(self) -> str:
@@ -355,7 +372,9 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
 
     # init
     _DRAWS.clear()
+    _REFUSALS.clear()
     obj, _, state = tracer.setup(v)
+    refusals = list(_REFUSALS)
     slots, windows = tracer.layout(state)
     x0 = tracer.read_state(obj, slots)
     durations = [getattr(obj, w.name).duration for w in windows]
@@ -417,4 +436,17 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
         if ca.depends_on(req, u):
             raise TraceError(f"{name}: the seed or index of a draw depends on another draw")
         requests = ca.Function(f"{name}_draws", [t, x, v], [req], ["t", "x", "v"], ["request"])
-    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out, draws, requests)
+    _REFUSALS.clear()  # step and outputs re-ran setup: the same refusals again
+    refusal_check = None
+    if refusals:
+        flags = _sx(
+            [
+                item
+                for r in refusals
+                for item in (ca.if_else(r.condition, 1.0, 0.0), np.nan if r.value is None else r.value)
+            ]
+        )
+        refusal_check = ca.Function(f"{name}_refusals", [v], [flags], ["v"], ["flags"])
+    return Trace(
+        cls, slots, windows, tracer.structural, f_init, f_step, f_out, draws, requests, refusals, refusal_check
+    )

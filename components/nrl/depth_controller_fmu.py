@@ -122,9 +122,16 @@ class DepthController(BiouuvSlave):
             if not 0.0 <= delta0 <= 1.0:
                 raise ComponentError(f"delta0 = {delta0} is outside [0, 1]")
             refused = False
-        else:  # traced: the same refusals as a non-finite initial state (the native FMU's setup reports it)
-            outside = [self.delta_init < g("delta_min"), self.delta_init > g("delta_max"), delta0 < 0.0, delta0 > 1.0]
-            refused = sum(xp.choose(c, lambda: 1.0, lambda: 0.0) for c in outside) > 0
+        else:  # traced: the same refusals, with their reasons (the native FMU's initialisation logs them)
+            outside = [
+                (self.delta_init < g("delta_min"), "delta_init is below delta_min", self.delta_init),
+                (self.delta_init > g("delta_max"), "delta_init is above delta_max", self.delta_init),
+                (delta0 < 0.0, "delta0 is outside [0, 1]", delta0),
+                (delta0 > 1.0, "delta0 is outside [0, 1]", delta0),
+            ]
+            for condition, reason, value in outside:
+                xp.refuse(condition, reason, value)
+            refused = sum(xp.choose(c, lambda: 1.0, lambda: 0.0) for c, _, _ in outside) > 0
         self.config = DepthControllerConfig(
             kp=g("kp"),
             ki=g("ki"),

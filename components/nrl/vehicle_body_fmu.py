@@ -105,9 +105,12 @@ class VehicleBody(BiouuvSlave):
             named = [name for name, value in zip(_LATERAL_INITIAL, lateral, strict=True) if value != 0.0]
             if not self.six_dof and named:
                 raise ComponentError(f"mode dive_plane has no lateral states: {', '.join(named)} must be 0")
-        else:  # traced: the same refusal as a non-finite initial state (the native FMU's setup reports it)
-            nonzero = sum(xp.indicator(abs(value), ">", 0.0)[()] for value in lateral)
-            bad = xp.choose(self.six_dof, lambda: 0.0, lambda: nonzero)
+        else:  # traced: the same refusal, with its reason (the native FMU's initialisation logs it)
+            flags = [xp.indicator(abs(value), ">", 0.0)[()] for value in lateral]
+            for name, flag, value in zip(_LATERAL_INITIAL, flags, lateral, strict=True):
+                named = xp.choose(self.six_dof, lambda: 0.0, lambda flag=flag: flag) > 0.0
+                xp.refuse(named, f"mode dive_plane has no lateral states: {name} must be 0", value)
+            bad = xp.choose(self.six_dof, lambda: 0.0, lambda: sum(flags))
             x = xp.choose(bad > 0.0, lambda: x * np.nan, lambda: x)
         self.state_vector = x  # [η; ν] in both modes (the dive plane keeps the lateral entries at zero)
 

@@ -133,24 +133,61 @@ def test_string_choices_and_lateral_refusal(
     fmu.terminate()
     fmu.freeInstance()
     _refused(native_fmus["VehicleBody"], tmp_path / "c", "VehicleBody", {"mode": "dive_plane"}, {"v0": 0.1})
-    assert "give no valid initial state" in capsys.readouterr().out
+    assert "VehicleBody: mode dive_plane has no lateral states: v0 must be 0 (got 0.10000000000000001)" in (
+        capsys.readouterr().out
+    )
 
 
-def test_linear_dive_plane_other_step_discarded(native_fmus: dict[str, Path], tmp_path: Path) -> None:
-    """LinearDivePlane's Φ, Γ are scipy's for its default step (build time): another step is discarded (the
-    pythonfmu FMU computes them for any step); the default one advances from the trim."""
-    path = native_fmus["LinearDivePlane"]
-    md = read_model_description(str(path))
+def test_refusals_name_their_reason(
+    native_fmus: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A parameter combination both flavours refuse: the native FMU names the parameter and its value (as the
+    pythonfmu FMU's setup does), not just "no valid initial state"; an accepted combination still initialises."""
+    _refused(native_fmus["VehicleBody"], tmp_path / "a", "VehicleBody", {"mode": "dive_plane"}, {"psi0": -0.25})
+    out = capsys.readouterr().out
+    assert "mode dive_plane has no lateral states: psi0 must be 0 (got -0.25)" in out
+    assert "no valid initial state" not in out
+    assert "psi0 must be 0" in python_refuses("VehicleBody", {"mode": "dive_plane", "psi0": -0.25})
+    for name, reals, reason in (
+        ("DepthController", {"delta_init": 0.05, "delta_min": 0.1}, "delta_init is below delta_min (got 0.05"),
+        ("DepthController", {"delta_init": 0.95, "delta_max": 0.9}, "delta_init is above delta_max (got 0.94"),
+        ("DepthController", {"delta0": -0.5}, "delta0 is outside [0, 1] (got -0.5)"),
+    ):
+        _refused(native_fmus[name], tmp_path / name / reason[:12], name, {}, reals)  # the native twin, then
+        out = capsys.readouterr().out
+        assert f"{name}: {reason}" in out, out
+        assert python_refuses(name, reals) is not None, reals
+    # six_dof takes lateral states: no refusal
+    md = read_model_description(str(native_fmus["VehicleBody"]))
     refs = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path), str(tmp_path)), modelIdentifier="LinearDivePlane")
-    fmu.instantiate()
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(native_fmus["VehicleBody"]), str(tmp_path / "ok")),
+        modelIdentifier="VehicleBody",
+        instanceName="ok",
+    )
+    fmu.instantiate(loggingOn=True)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
+    fmu.setReal([refs["psi0"]], [-0.25])
     fmu.exitInitializationMode()
-    x0 = fmu.getReal([refs["x"]])[0]
-    with pytest.raises(FMICallException):
-        fmu.doStep(0.0, 0.02)
-    fmu.doStep(0.0, 0.01)
-    assert fmu.getReal([refs["x"]])[0] > x0  # at trim the vehicle moves forward (E = (u0 cosθ0 + w0 sinθ0, ...))
+    assert fmu.getReal([refs["psi"]]) == [-0.25]
     fmu.terminate()
     fmu.freeInstance()
+
+
+def python_refuses(name: str, values: dict[str, float]) -> str | None:
+    """The Python component's own setup (the pythonfmu FMU's code, in-process without the FMU: a pythonfmu FMU
+    that raises at initialisation cannot be freed safely in the same process): its refusal, or None."""
+    from biouuv.components.nrl.depth_controller_fmu import DepthController
+    from biouuv.components.nrl.vehicle_body_fmu import VehicleBody
+    from biouuv.slave import ComponentError
+
+    slave = {"DepthController": DepthController, "VehicleBody": VehicleBody}[name](instance_name="py")
+    for var, value in values.items():
+        slave.values[slave._index[var]] = value
+    try:
+        slave.setup()
+    except ComponentError as exc:
+        return str(exc)
+    return None

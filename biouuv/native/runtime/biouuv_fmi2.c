@@ -117,6 +117,23 @@ static int check_parameters(Instance *inst) {
 static int setup(Instance *inst) {
     int k;
     if (check_parameters(inst)) return -1;
+#ifdef MODEL_REFUSALS
+    { /* the combinations of parameters the traced setup refuses, each with its reason (backend.refuse) */
+        double flags[2 * N_REFUSALS];
+        inst->arg[0] = inst->v;
+        inst->res[0] = flags;
+        if (MODEL_REFUSALS(inst->arg, inst->res, inst->iw, inst->w, 0)) return -1;
+        for (k = 0; k < N_REFUSALS; k++) {
+            if (flags[2 * k] == 0.0) continue;
+            if (isnan(flags[2 * k + 1]))
+                logf_(inst, fmi2Error, "logStatusError", "%s: %s", MODEL_NAME, REFUSAL_TEXT[k]);
+            else
+                logf_(inst, fmi2Error, "logStatusError", "%s: %s (got %.17g)", MODEL_NAME, REFUSAL_TEXT[k],
+                      flags[2 * k + 1]);
+            return -1;
+        }
+    }
+#endif
     inst->arg[0] = inst->v;
     inst->res[0] = inst->x;
     inst->res[1] = inst->duration;
