@@ -18,12 +18,19 @@ Integration: ROS2 (L-stable Rosenbrock, exact Jacobian) on ``substeps`` sub-step
 (0: automatic, each at most 1/ω_v). The outputs are functions of the state and of the pose held at the
 start of the last step (no direct feedthrough), so a Gauss-Seidel master steps the actuator before the
 plant and the plant integrates the torque the actuator reached.
+
+Native twin (``biouuv build --native``): every parameter stays free; the sizing runs in the generated C at
+initialisation. The step is generated for at most ``MAX_TRACED_SUBSTEPS`` (8) sub-steps, the n-th state kept by
+selection (:meth:`~biouuv.components.tail.hydraulics.HydraulicActuators.integrate`), so the two flavours take the
+same sub-steps for any n ≤ 8 (``substeps``, or automatic: h ≤ 8/ω_v, 3.4 ms at 370 Hz); a step needing more is a
+discarded step of the native FMU (the pythonfmu FMU takes any count).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.hydraulics import (
     SLIDES_CAUDAL_TORQUE,
     HydraulicActuators,
@@ -121,8 +128,8 @@ class HydraulicActuator(BiouuvSlave):
         act = self.actuators
         act.hold(self.get("tau_cmd"), self.get("q"), self.get("qd"))
         self.arm = act.arm
-        n = int(self.get("substeps"))
-        self.state = act.integrate(self.state, h, n if n > 0 else None)
+        n = self.get("substeps")
+        self.state = act.integrate(self.state, h, xp.select(n > 0, n, act.substeps(h)))
 
     def compute_outputs(self, t: float) -> None:
         act, y = self.actuators, self.state  # outputs depend on the state and the pose of the last step only
@@ -132,14 +139,14 @@ class HydraulicActuator(BiouuvSlave):
         self.set("tau", act.torque(y, self.arm))
         self.set("p_load", act.load_pressure(y))
         self.set("flow", 0.5 * (flows.q1 - flows.q2))
-        self.set("power", float(y[-1] * flows.pump))
+        self.set("power", xp.scalar(y[-1] * flows.pump))
         self.set("p_a", joints[:, 2])
         self.set("p_b", joints[:, 3])
         self.set("spool", joints[:, 0])
-        self.set("p_supply", float(y[-1]))
-        self.set("pump_flow", float(flows.pump))
-        self.set("piston_area", np.asarray(d.piston_area))
-        self.set("rated_flow", np.asarray(d.rated_flow))
-        self.set("flow_limit", np.asarray(d.rated_flow) * np.sqrt(d.supply_pressure / d.rated_pressure_drop))
+        self.set("p_supply", xp.scalar(y[-1]))
+        self.set("pump_flow", xp.scalar(flows.pump))
+        self.set("piston_area", xp.asarray(d.piston_area))
+        self.set("rated_flow", xp.asarray(d.rated_flow))
+        self.set("flow_limit", xp.asarray(d.rated_flow) * xp.sqrt(d.supply_pressure / d.rated_pressure_drop))
         self.set("pump_capacity", d.pump_flow)
         self.set("accumulator_volume", d.accumulator_volume)
