@@ -24,6 +24,7 @@ communication point including the start: the values libcosim's time-series obser
 from __future__ import annotations
 
 import argparse
+import csv
 import ctypes
 import json
 import math
@@ -187,8 +188,9 @@ def main(argv: list[str] | None = None) -> int:
             held.append(values[j] if j >= 0 else math.nan)
         columns.append(held)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    with open(args.out, "w", encoding="utf-8") as fh:
-        fh.write(",".join(["time", *[w[0] for w in wanted]]) + "\n")
+    with open(args.out, "w", encoding="utf-8", newline="") as fh:
+        # names such as Lambda[1,2] hold commas: the header is quoted as the csv module (and our recorder) does
+        csv.writer(fh, lineterminator="\n").writerow(["time", *[w[0] for w in wanted]])
         for i, t_ns in enumerate(times_ns):
             fh.write(",".join([repr(t_ns / 1e9), *[repr(c[i]) for c in columns]]) + "\n")
     if args.json:
