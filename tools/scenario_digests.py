@@ -6,6 +6,7 @@ Usage::
     python tools/scenario_digests.py --out DIR --save before.json          # every scenario in scenarios/
     python tools/scenario_digests.py --out DIR --compare before.json       # exit 1 if any results.csv differs
     python tools/scenario_digests.py --out DIR spring_pid nrl_depth_step   # only these
+    python tools/scenario_digests.py --out DIR --native --compare before.json   # the native twins' runs
 
 Each scenario runs as ``biouuv run SCENARIO --out DIR/<name> --no-plot --no-progress`` in its own process, as
 a user runs it; ``DIR`` keeps the results for a closer look (``cmp``, or ``read_results`` and a diff).
@@ -24,13 +25,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def digest(name: str, out: Path) -> dict:
-    """Run ``scenarios/<name>.yaml`` into ``out/<name>`` and describe what it wrote."""
+def digest(name: str, out: Path, native: bool = False) -> dict:
+    """Run ``scenarios/<name>.yaml`` (``--native``: with the native twins) into ``out/<name>`` and describe
+    what it wrote."""
     folder = out / name
     started = time.perf_counter()
     scenario = str(ROOT / "scenarios" / f"{name}.yaml")
+    flags = ["--native"] if native else []
     proc = subprocess.run(
-        [sys.executable, "-m", "biouuv", "run", scenario, "--out", str(folder), "--no-plot", "--no-progress"],
+        [sys.executable, "-m", "biouuv", "run", scenario, "--out", str(folder), "--no-plot", "--no-progress", *flags],
         capture_output=True,
         text=True,
         check=False,
@@ -55,6 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("names", nargs="*", help="scenario names (default: every scenarios/*.yaml)")
     ap.add_argument("--out", type=Path, required=True, help="folder for the runs' results")
+    ap.add_argument("--native", action="store_true", help="run with the native twins (biouuv run --native)")
     mode = ap.add_mutually_exclusive_group()
     mode.add_argument("--save", type=Path, help="write the digests to this JSON file")
     mode.add_argument("--compare", type=Path, help="compare with digests saved earlier; exit 1 on a difference")
@@ -63,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     before = json.loads(args.compare.read_text()) if args.compare else {}
     digests, differ = {}, []
     for name in names:
-        d = digests[name] = digest(name, args.out)
+        d = digests[name] = digest(name, args.out, args.native)
         line = f"{name:40s} exit {d['exit_code']}  rows {d.get('rows', '-'):>7}  {d.get('sha256', '-')[:16]}"
         line += f"  {d['seconds']:6.1f} s"
         if args.compare:
