@@ -44,6 +44,8 @@ class _Symbolic:
     sqrt: Callable[[Any], Any]
     if_else: Callable[[Any, Any, Any], Any]
     fmax: Callable[[Any, Any], Any]
+    exp: Callable[[Any], Any]
+    log: Callable[[Any], Any]
 
 
 SYMBOLIC = _Symbolic()
@@ -57,11 +59,17 @@ def register_symbolic(
     sqrt: Callable[[Any], Any],
     if_else: Callable[[Any, Any, Any], Any],
     fmax: Callable[[Any, Any], Any],
+    exp: Callable[[Any], Any] | None = None,
+    log: Callable[[Any], Any] | None = None,
 ) -> None:
     """Install the symbolic scalar type and its operations (the native generator calls this once)."""
     SYMBOLIC.type = symbol_type
     SYMBOLIC.cos, SYMBOLIC.sin, SYMBOLIC.sqrt = cos, sin, sqrt
     SYMBOLIC.if_else, SYMBOLIC.fmax = if_else, fmax
+    if exp is not None:
+        SYMBOLIC.exp = exp
+    if log is not None:
+        SYMBOLIC.log = log
 
 
 def is_symbolic(*values: Any) -> bool:
@@ -140,6 +148,8 @@ def _unary(name: str, number_op: Callable[[float], float], array_op: np.ufunc) -
 cos = _unary("cos", math.cos, np.cos)
 sin = _unary("sin", math.sin, np.sin)
 sqrt = _unary("sqrt", math.sqrt, np.sqrt)
+exp = _unary("exp", math.exp, np.exp)  # the hull's ITTC line (log) and the heading filter (exp), issue 18
+log = _unary("log", math.log, np.log)
 
 
 def choose(condition: Any, if_true: Callable[[], Any], if_false: Callable[[], Any]) -> Any:

@@ -70,6 +70,7 @@ NATIVE_COMPONENTS = (
     "TorqueDisturbance",
     "SpineWaveLoads",
     *("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane", "PaperDivePlane"),  # NRL
+    *("VcuuvHull", "HeadingController", "TurnMonitor"),  # the free-swimming vehicle
 )
 #: the C twin of components/counter_rng.py, shipped in sources/ by the FMUs with seeded draws
 COUNTER_RNG = Path(__file__).resolve().parents[2] / "components" / "counter_rng.h"
@@ -225,7 +226,10 @@ def generate(component: Component, digest: str) -> Generated:
     width = sum(w.width for w in trace.windows)
     wmean, wamp = ca.SX.sym("wmean", width), ca.SX.sym("wamp", width)
     x0, durations = trace.init(v)
-    x1, sample = trace.step(t, h, x, v)
+    # a step that reads its windows' means (after its sample is added) takes them as arguments (trace.step_means)
+    smean, samp = ca.SX.sym("smean", width), ca.SX.sym("samp", width)
+    step_args = [t, h, x, v, smean, samp] if trace.step_means else [t, h, x, v]
+    x1, sample = trace.step(*step_args)
     u = ca.SX.sym("draws", sum(r.count for r in trace.draws))
     y = trace.outputs(t, x, v, wmean, wamp, u)
     par = ca.vertcat(*[v[i] for i in fixed]) if fixed else ca.SX(0, 1)
@@ -237,11 +241,24 @@ def generate(component: Component, digest: str) -> Generated:
         d, d_value = ca.SX(0, 1), ca.SX(0, 1)
     # the hoisted values are functions of the parameters: v's fixed entries (the extraction's own symbols are v's)
     f_init = ca.Function(f"{name}_init", [v], [x0, durations, d_value], ["v"], ["x0", "duration", "d"])
-    f_step = ca.Function(f"{name}_step", [t, h, x, v, d], [x1, sample], ["t", "h", "x", "v", "d"], ["x1", "sample"])
+    if trace.step_means:
+        f_step = ca.Function(
+            f"{name}_step",
+            [t, h, x, v, d, smean, samp],
+            [x1, sample],
+            ["t", "h", "x", "v", "d", "smean", "samp"],
+            ["x1", "sample"],
+        )
+    else:
+        f_step = ca.Function(f"{name}_step", [t, h, x, v, d], [x1, sample], ["t", "h", "x", "v", "d"], ["x1", "sample"])
     f_out = ca.Function(
         f"{name}_outputs", [t, x, v, d, wmean, wamp, u], [y], ["t", "x", "v", "d", "wmean", "wamp", "draws"], ["y"]
     )
     functions = {"init": f_init, "step": f_step, "outputs": f_out}
+    if trace.step_means:  # the sample alone, from the step function's own graph (the same operations)
+        functions["sample"] = ca.Function(
+            f"{name}_sample", [t, h, x, v, d], [sample], ["t", "h", "x", "v", "d"], ["sample"]
+        )
     if trace.requests is not None:
         functions["draws"] = trace.requests
     with tempfile.TemporaryDirectory(prefix="biouuv_native_") as tmp:
@@ -266,6 +283,9 @@ def generate(component: Component, digest: str) -> Generated:
         structural,
         [(r.stream, r.count) for r in trace.draws],
     )
+    if trace.step_means:  # the runtime adds the sample (MODEL_SAMPLE) before the step reads the means
+        tables = sources["model_tables.h"]
+        sources["model_tables.h"] = tables[: tables.rindex("#endif")] + f"#define MODEL_SAMPLE {name}_sample\n#endif\n"
     for runtime in RUNTIME_SOURCES:
         sources[runtime] = (RUNTIME_DIR / runtime).read_text()
     if trace.draws:

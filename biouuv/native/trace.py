@@ -34,7 +34,9 @@ from biouuv.components import backend
 from biouuv.components.tail.window import RunningWindow
 from biouuv.slave import BiouuvSlave, Var
 
-backend.register_symbolic(ca.SX, cos=ca.cos, sin=ca.sin, sqrt=ca.sqrt, if_else=ca.if_else, fmax=ca.fmax)
+backend.register_symbolic(
+    ca.SX, cos=ca.cos, sin=ca.sin, sqrt=ca.sqrt, if_else=ca.if_else, fmax=ca.fmax, exp=ca.exp, log=ca.log
+)
 
 
 @dataclass
@@ -176,6 +178,7 @@ class StateSlot:
     shape: tuple[int, ...]
     offset: int
     is_tuple: bool = False
+    kind: type = tuple  # a tuple's type (a NamedTuple is rebuilt with its fields)
 
     @property
     def size(self) -> int:
@@ -204,6 +207,10 @@ class Trace:
     #: the seeded draws of ``outputs`` (a runtime primitive) and ``requests(t, x, v)`` -> (seed, first) each
     draws: list[DrawRequest] = field(default_factory=list)
     requests: ca.Function | None = None
+    #: ``step`` reads its windows' mean/amplitude after adding its sample: then ``step(t, h, x, v, mean, amp)``
+    #: and ``sample(t, h, x, v)`` gives the sample alone (the runtime adds it first, then steps with the means)
+    step_means: bool = False
+    sample: ca.Function | None = None
 
     @property
     def name(self) -> str:
@@ -266,6 +273,9 @@ class _Tracer:
             if ref is not None:
                 return values[ref]
             start, stop = slices[name]
+            names = [self.variables[r].name for r in range(start, stop)]
+            if all(n in structural for n in names):  # a structural vector: numbers, as the pythonfmu FMU has
+                return np.array([structural[n] for n in names], dtype=float)
             return np.array(values[start:stop], dtype=object)
 
         def set_(_self: Any, name: str, value: Any) -> None:
@@ -312,7 +322,7 @@ class _Tracer:
                 shape = (
                     tuple(np.shape(np.asarray(value, dtype=object))) if isinstance(value, np.ndarray | tuple) else ()
                 )
-                slot = StateSlot(name, shape, offset, isinstance(value, tuple))
+                slot = StateSlot(name, shape, offset, isinstance(value, tuple), type(value))
                 slots.append(slot)
                 offset += slot.size
             else:
@@ -327,7 +337,7 @@ class _Tracer:
         for slot in slots:
             items = [x[slot.offset + i] for i in range(slot.size)]
             if slot.is_tuple:
-                setattr(obj, slot.name, tuple(items))
+                setattr(obj, slot.name, slot.kind(*items) if hasattr(slot.kind, "_fields") else tuple(items))
             elif slot.shape:
                 setattr(obj, slot.name, np.array(items, dtype=object).reshape(slot.shape))
             else:
@@ -363,9 +373,20 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     nx = sum(s.size for s in slots)
     x = ca.SX.sym("x", nx)
 
-    # step
+    # step (a window's mean or amplitude read in step is the one after this step's sample is added)
+    width = sum(w.width for w in windows)
+    smean = ca.SX.sym("smean", width)
+    samp = ca.SX.sym("samp", width)
     obj, _, _ = tracer.setup(v)
     tracer.load_state(obj, slots, x)
+    offset = 0
+    for w in windows:
+        win = getattr(obj, w.name)
+        mean = np.array([smean[offset + i] for i in range(w.width)], dtype=object)
+        amp = np.array([samp[offset + i] for i in range(w.width)], dtype=object)
+        win.mean = lambda mean=mean: mean  # type: ignore[method-assign]
+        win.amplitude = lambda amp=amp: amp  # type: ignore[method-assign]
+        offset += w.width
     try:
         obj.step(t, h)
     except Exception as exc:
@@ -380,10 +401,25 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
         if sample is None:
             raise TraceError(f"{name}.step does not add a sample to its window {w.name!r} every step")
         samples.extend(_flatten(sample))
-    f_step = ca.Function(f"{name}_step", [t, h, x, v], [_sx(x1), _sx(samples)], ["t", "h", "x", "v"], ["x1", "sample"])
+    x1_sx, sample_sx = _sx(x1), _sx(samples)
+    means_sx = ca.vertcat(smean, samp)
+    step_means = bool(width) and ca.depends_on(x1_sx, means_sx)
+    sample_fn = None
+    if step_means:
+        if ca.depends_on(sample_sx, means_sx):
+            raise TraceError(f"{name}.step: a window's sample depends on that window's mean or amplitude")
+        f_step = ca.Function(
+            f"{name}_step",
+            [t, h, x, v, smean, samp],
+            [x1_sx, sample_sx],
+            ["t", "h", "x", "v", "smean", "samp"],
+            ["x1", "sample"],
+        )
+        sample_fn = ca.Function(f"{name}_sample", [t, h, x, v], [sample_sx], ["t", "h", "x", "v"], ["sample"])
+    else:
+        f_step = ca.Function(f"{name}_step", [t, h, x, v], [x1_sx, sample_sx], ["t", "h", "x", "v"], ["x1", "sample"])
 
     # outputs
-    width = sum(w.width for w in windows)
     wmean = ca.SX.sym("wmean", width)
     wamp = ca.SX.sym("wamp", width)
     obj, recorded, _ = tracer.setup(v)
@@ -417,4 +453,4 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
         if ca.depends_on(req, u):
             raise TraceError(f"{name}: the seed or index of a draw depends on another draw")
         requests = ca.Function(f"{name}_draws", [t, x, v], [req], ["t", "x", "v"], ["request"])
-    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out, draws, requests)
+    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out, draws, requests, step_means, sample_fn)

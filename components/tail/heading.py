@@ -35,6 +35,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
 from biouuv.units import DEG
 
 from .hull import HullModel, TailCoupling, tail_coupling
@@ -74,7 +75,7 @@ def critically_damped_step(value: float, rate: float, target: float, omega: floa
     """
     e0 = value - target
     b = rate + omega * e0
-    decay = math.exp(-omega * h)
+    decay = xp.exp(-omega * h)
     e = (e0 + b * h) * decay
     ed = (rate - omega * b * h) * decay
     return FilterState(target + e, ed, -omega * omega * e - 2.0 * omega * ed)
@@ -110,15 +111,15 @@ class HeadingLaw:
     def means(self) -> tuple[float, float]:
         """(ψ̄, r̄) over the last window (zeros before the first sample)."""
         m = self.window.mean()
-        return float(m[0]), float(m[1])
+        return xp.scalar(m[0]), xp.scalar(m[1])
 
     def step(self, h: float, psi: float, r: float, psi_ref: float) -> FilterState:
         """Take the hull's ψ, r of this communication point, update δ_c, advance the bias filter over h."""
-        self.window.add(np.array([psi, r]), h)
+        self.window.add(xp.array([psi, r]), h)
         psi_avg, r_avg = self.means()
         g = self.gains
         raw = g.k_psi * (psi_ref - psi_avg) - g.k_r * r_avg
-        self.command = min(max(raw, -self.bias_limit), self.bias_limit)
+        self.command = xp.scalar(xp.clip(raw, -self.bias_limit, self.bias_limit))
         self.bias = critically_damped_step(self.bias.value, self.bias.rate, self.command, g.filter_omega, h)
         return self.bias
 
@@ -128,9 +129,9 @@ class HeadingLaw:
         """(q + w δ, q̇ + w δ̇, q̈ + w δ̈) for the tail's reference."""
         w, b = self.weights, self.bias
         return (
-            np.asarray(q, dtype=float) + w * b.value,
-            np.asarray(qd, dtype=float) + w * b.rate,
-            np.asarray(qdd, dtype=float) + w * b.acceleration,
+            xp.asarray(q) + w * b.value,
+            xp.asarray(qd) + w * b.rate,
+            xp.asarray(qdd) + w * b.acceleration,
         )
 
 

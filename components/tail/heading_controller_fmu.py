@@ -11,6 +11,7 @@ and published as outputs; ``psi_ref`` is an input (a scenario event steps it).
 
 from __future__ import annotations
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.fmu_variables import HYDRO_PARAMETERS, RIGID_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.heading import Q_MAX, HeadingLaw, bias_weights, design_gains, nomoto_model
 from biouuv.components.tail.hull import DEFAULT_HULL, HullModel
@@ -70,7 +71,14 @@ class HeadingController(BiouuvSlave):
         Var("k_r", "output", 0.0, "s", "K_r from the design"),
     )
     DEFAULT_EXPERIMENT = (0.0, 30.0, 0.001)
-    STATIC_ATTRIBUTES = ()
+    STATIC_ATTRIBUTES = ("law",)  # its state (window, command, bias) is mirrored as the wrapper's own
+    #: the native twin's gain design (the linearised hull and tail, central differences, eigenvalues) runs at
+    #: build time, at the defaults of the parameters it depends on; free: filter_omega and window
+    NATIVE_STRUCTURAL = (
+        *(v.name for v in (*RIGID_PARAMETERS, *HYDRO_PARAMETERS)),
+        *("design_speed", "bandwidth", "damping", "q_max"),
+        *(f"a[{i}]" for i in range(1, N_LINKS + 1)),
+    )
 
     def setup(self) -> None:
         tail = tail_parameters_from(self)
@@ -82,16 +90,26 @@ class HeadingController(BiouuvSlave):
             model,
             float(self.get("bandwidth")),
             float(self.get("damping")),
-            filter_omega=float(self.get("filter_omega")),
-            window=float(self.get("window")),
+            filter_omega=xp.scalar(self.get("filter_omega")),
+            window=xp.scalar(self.get("window")),
         )
         self.law = HeadingLaw(gains, weights, limit)
+        self.window, self.command, self.bias = self.law.window, self.law.command, self.law.bias
+
+    def _law(self) -> HeadingLaw:
+        """The law with the wrapper's state (the wrapper holds it: the native twin's state is its attributes)."""
+        law = self.law
+        law.window, law.command, law.bias = self.window, self.command, self.bias
+        return law
 
     def step(self, t: float, h: float) -> None:
-        self.law.step(h, float(self.get("psi")), float(self.get("r")), float(self.get("psi_ref")))
+        g = self.get
+        law = self._law()
+        law.step(h, xp.scalar(g("psi")), xp.scalar(g("r")), xp.scalar(g("psi_ref")))
+        self.command, self.bias = law.command, law.bias
 
     def compute_outputs(self, t: float) -> None:
-        law = self.law
+        law = self._law()
         q, qd, qdd = law.biased_reference(self.get("q_traj"), self.get("qd_traj"), self.get("qdd_traj"))
         self.set("q_ref", q)
         self.set("qd_ref", qd)

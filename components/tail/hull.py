@@ -69,6 +69,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
 from biouuv.units import FOOT, INCH, POUND_MASS
 
 from .lighthill import BaseMotion, DiscreteLighthill
@@ -84,14 +85,18 @@ MAX_DEPTH = 19.54 * INCH
 """Maximum body depth 19.54 in (documents, speaker notes #15)."""
 
 MIN_REYNOLDS = 1.0e5
+_LN10 = math.log(10.0)
 _NODES = 24  # Gauss nodes on the nose and on the afterbody (s² is a trigonometric / plain polynomial there)
 _CROSSFLOW_NODES = 8
 
 
 def ittc_friction(reynolds: float) -> float:
-    """ITTC-1957 model-ship correlation line C_F = 0.075 / (log₁₀ Re − 2)², Re floored at 10⁵."""
-    re = max(float(reynolds), MIN_REYNOLDS)
-    return 0.075 / (math.log10(re) - 2.0) ** 2
+    """ITTC-1957 model-ship correlation line C_F = 0.075 / (log₁₀ Re − 2)², Re floored at 10⁵.
+
+    log₁₀ Re as ln Re / ln 10 (``backend.log``: the C library's ``log`` in both FMU flavours; CasADi has no
+    ``log10`` of its own)."""
+    re = xp.choose(reynolds > MIN_REYNOLDS, lambda: xp.scalar(reynolds), lambda: MIN_REYNOLDS)
+    return 0.075 / (xp.log(re) / _LN10 - 2.0) ** 2
 
 
 def body_form_factor(diameter: float, length: float) -> float:
@@ -145,6 +150,8 @@ class HullParameters:
     drag_reduction: float = 0.0  # swimming drag reduction: 0.7 = RoboTuna's 70 % (documents)
 
     def __post_init__(self) -> None:
+        if xp.is_symbolic(*self.__dict__.values()):  # traced (the native FMU's bounds check the values)
+            return
         if not 0.0 <= self.drag_reduction < 1.0:
             raise ValueError(f"HullParameters.drag_reduction must lie in [0, 1), got {self.drag_reduction}")
         for name in ("length", "max_depth", "max_depth_position", "density", "viscosity"):
@@ -186,17 +193,17 @@ class HullProfile:
 
     def tail_body_integrals(self) -> tuple[float, float, float]:
         """(∫ s, ∫ s², ∫ d s²) over the tail's body, joint 1 to joint 4 (linear depths, exact 3-point Gauss)."""
-        st = np.asarray(self.tail.joint_positions)
-        sd = np.asarray(self.tail.section_depths[: len(st)])
+        st = xp.asarray(self.tail.joint_positions)
+        sd = xp.asarray(self.tail.section_depths[: len(st)])
         x, w = np.polynomial.legendre.leggauss(3)
         i1 = i2 = i3 = 0.0
-        for a, b in itertools.pairwise(st):
+        for a, b in itertools.pairwise(st):  # sums in index order (backend.dot): the same bits traced or not
             xi = 0.5 * (a + b) + 0.5 * (b - a) * x
-            s = np.interp(xi, st, sd)
+            s = xp.interp(xi, st, sd)
             ww = 0.5 * (b - a) * w
-            i1 += float(ww @ s)
-            i2 += float(ww @ s**2)
-            i3 += float(ww @ ((self.bridge + xi) * s**2))
+            i1 += xp.scalar(xp.dot(ww, s))
+            i2 += xp.scalar(xp.dot(ww, s**2))
+            i3 += xp.scalar(xp.dot(ww, (self.bridge + xi) * s**2))
         return i1, i2, i3
 
     def fin_area(self) -> float:
@@ -282,14 +289,14 @@ class TailCoupling(NamedTuple):
     @classmethod
     def from_vector(cls, values: ArrayLike) -> TailCoupling:
         """From the 15 numbers in field order (the hull FMU's inputs)."""
-        v = [float(x) for x in values]  # type: ignore[union-attr]
+        v = [xp.scalar(x) for x in values]  # type: ignore[union-attr]
         return cls(
             v[0], (v[1], v[2]), v[3], (v[4], v[5]), v[6], v[7], v[8], (v[9], v[10], v[11]), (v[12], v[13]), v[14]
         )
 
     def vector(self) -> FloatArray:
         """The 15 numbers in field order."""
-        return np.array(
+        return xp.array(
             [
                 self.mass,
                 *self.first_moment,
@@ -423,8 +430,8 @@ class HullModel:
     def _mass_entries(self, t: ArrayLike) -> tuple[float, float, float, float, float]:
         """(m11, m13, m22, m23, m33) of M (m12 = 0): hull + the links' composite inertia about O + water."""
         xj = self.bridge_x
-        m_t, f_x, f_y, i_j = float(t[0]), float(t[1]), float(t[2]), float(t[3])  # type: ignore[index]
-        a0, a1, a2 = float(t[9]), float(t[10]), float(t[11])  # type: ignore[index]
+        m_t, f_x, f_y, i_j = xp.scalar(t[0]), xp.scalar(t[1]), xp.scalar(t[2]), xp.scalar(t[3])  # type: ignore[index]
+        a0, a1, a2 = xp.scalar(t[9]), xp.scalar(t[10]), xp.scalar(t[11])  # type: ignore[index]
         s_x = m_t * xj - f_x  # the links' first moment about O, body axes (tail x is aft)
         i_o = i_j - 2.0 * xj * f_x + m_t * xj * xj
         h = self.hull_added_mass
@@ -440,8 +447,8 @@ class HullModel:
     def _relative(self, t: ArrayLike) -> tuple[float, float, float]:
         """p_rel: the links' momentum relative to the hull and the water's impulse of the tail's motion, at O
         in body axes (tail frame → body: x → −x, z moments → −)."""
-        lateral = float(t[5]) + float(t[7])  # type: ignore[index]
-        return -float(t[4]), lateral, self.bridge_x * lateral - float(t[6]) - float(t[8])  # type: ignore[index]
+        lateral = xp.scalar(t[5]) + xp.scalar(t[7])  # type: ignore[index]
+        return -xp.scalar(t[4]), lateral, self.bridge_x * lateral - xp.scalar(t[6]) - xp.scalar(t[8])  # type: ignore[index]
 
     def body_velocity(
         self, momentum: ArrayLike, t: ArrayLike, surge: float | None = None
@@ -454,10 +461,10 @@ class HullModel:
         m11, m13, m22, m23, m33 = self._mass_entries(t)
         r1, r2, r3 = self._relative(t)
         if surge is not None:
-            b2, b3 = float(momentum[1]) - r2, float(momentum[2]) - r3 - m13 * surge  # type: ignore[index]
+            b2, b3 = xp.scalar(momentum[1]) - r2, xp.scalar(momentum[2]) - r3 - m13 * surge  # type: ignore[index]
             det = m22 * m33 - m23 * m23
             return surge, (m33 * b2 - m23 * b3) / det, (m22 * b3 - m23 * b2) / det
-        b1, b2, b3 = float(momentum[0]) - r1, float(momentum[1]) - r2, float(momentum[2]) - r3  # type: ignore[index]
+        b1, b2, b3 = xp.scalar(momentum[0]) - r1, xp.scalar(momentum[1]) - r2, xp.scalar(momentum[2]) - r3  # type: ignore[index]
         c11, c13, c22, c23, c33 = m22 * m33 - m23 * m23, -m13 * m22, m11 * m33 - m13 * m13, -m11 * m23, m11 * m22
         c12 = m13 * m23
         det = m11 * c11 + m13 * c13
@@ -476,8 +483,8 @@ class HullModel:
 
     def _loads(self, u: float, v: float, r: float, t: ArrayLike) -> tuple[float, float, float]:
         """(X, Y, N) at O: the tail's bridge loads (thrust, shedding) and :meth:`viscous_loads`."""
-        fx, fy = -float(t[12]), float(t[13])  # type: ignore[index]
-        n = -float(t[14]) + self.bridge_x * fy  # type: ignore[index]
+        fx, fy = -xp.scalar(t[12]), xp.scalar(t[13])  # type: ignore[index]
+        n = -xp.scalar(t[14]) + self.bridge_x * fy  # type: ignore[index]
         xv, yv, nv = self.viscous_loads(u, v, r)
         return fx + xv, fy + yv, n + nv
 
@@ -492,8 +499,8 @@ class HullModel:
         ``viscous``: the hull's own water loads if already known (held over a step by the FMU); ``surge``: towed
         at that speed (:meth:`body_velocity`; the carriage takes the surge equation: ṗ_x = 0, p_x = M₁₁ u + M₁₃ r
         + p_rel,x in the Kirchhoff terms)."""
-        psi = float(state[2])  # type: ignore[index]
-        px, py = float(state[3]), float(state[4])  # type: ignore[index]
+        psi = xp.scalar(state[2])  # type: ignore[index]
+        px, py = xp.scalar(state[3]), xp.scalar(state[4])  # type: ignore[index]
         u, v, r = self.body_velocity(state[3:], t, surge)  # type: ignore[index]
         if surge is not None:
             m11, m13, *_ = self._mass_entries(t)
@@ -501,42 +508,42 @@ class HullModel:
         if viscous is None:
             x, y, n = self._loads(u, v, r, t)
         else:
-            fy = float(t[13])  # type: ignore[index]
-            x, y = -float(t[12]) + viscous[0], fy + viscous[1]  # type: ignore[index]
-            n = -float(t[14]) + self.bridge_x * fy + viscous[2]  # type: ignore[index]
-        c, s = math.cos(psi), math.sin(psi)
+            fy = xp.scalar(t[13])  # type: ignore[index]
+            x, y = -xp.scalar(t[12]) + viscous[0], fy + viscous[1]  # type: ignore[index]
+            n = -xp.scalar(t[14]) + self.bridge_x * fy + viscous[2]  # type: ignore[index]
+        c, s = xp.cos(psi), xp.sin(psi)
         surge_rate = 0.0 if surge is not None else r * py + x
         return u * c - v * s, u * s + v * c, r, surge_rate, -r * px + y, -(u * py - v * px) + n
 
     def mass_matrix(self, tail: TailCoupling) -> FloatArray:
         """M (3, 3) in body axes at O: hull + the tail's links (composite, at their current shape) + water."""
         m11, m13, m22, m23, m33 = self._mass_entries(tail.vector())
-        return np.array([[m11, 0.0, m13], [0.0, m22, m23], [m13, m23, m33]])
+        return xp.array([[m11, 0.0, m13], [0.0, m22, m23], [m13, m23, m33]])
 
     def relative_momentum(self, tail: TailCoupling) -> FloatArray:
         """p_rel (3,) at O in body axes (:meth:`_relative`)."""
-        return np.array(self._relative(tail.vector()))
+        return xp.array(self._relative(tail.vector()))
 
     def velocity(self, momentum: ArrayLike, tail: TailCoupling) -> FloatArray:
         """ν = M⁻¹ (p − p_rel) [m/s, m/s, rad/s]."""
-        return np.array(self.body_velocity(momentum, tail.vector()))
+        return xp.array(self.body_velocity(momentum, tail.vector()))
 
     def momentum(self, nu: ArrayLike, tail: TailCoupling) -> FloatArray:
         """p = M ν + p_rel."""
-        return self.mass_matrix(tail) @ np.asarray(nu, dtype=float) + self.relative_momentum(tail)
+        return xp.dot(self.mass_matrix(tail), xp.asarray(nu)) + self.relative_momentum(tail)
 
     def external_loads(self, nu: ArrayLike, tail: TailCoupling) -> FloatArray:
         """(X, Y, N) at O (:meth:`_loads`)."""
-        u, v, r = (float(x) for x in nu)  # type: ignore[union-attr]
-        return np.array(self._loads(u, v, r, tail.vector()))
+        u, v, r = (xp.scalar(x) for x in nu)  # type: ignore[union-attr]
+        return xp.array(self._loads(u, v, r, tail.vector()))
 
     @staticmethod
     def momentum_rate(nu: ArrayLike, momentum: ArrayLike, loads: ArrayLike) -> FloatArray:
         """Kirchhoff: ṗ = (r p_y + X, −r p_x + Y, −(u p_y − v p_x) + N)."""
-        u, v, r = (float(x) for x in nu)  # type: ignore[union-attr]
-        px, py, _ = (float(x) for x in momentum)  # type: ignore[union-attr]
-        x, y, n = (float(f) for f in loads)  # type: ignore[union-attr]
-        return np.array([r * py + x, -r * px + y, -(u * py - v * px) + n])
+        u, v, r = (xp.scalar(x) for x in nu)  # type: ignore[union-attr]
+        px, py, _ = (xp.scalar(x) for x in momentum)  # type: ignore[union-attr]
+        x, y, n = (xp.scalar(f) for f in loads)  # type: ignore[union-attr]
+        return xp.array([r * py + x, -r * px + y, -(u * py - v * px) + n])
 
     def bridge_motion(self, nu: ArrayLike, nu_dot: ArrayLike) -> BridgeMotion:
         """The hull's motion at joint 1 in the tail frame, from ν and its rate ν̇ (body axes).
@@ -544,8 +551,8 @@ class HullModel:
         Lateral velocity v + r x_J1 and its body-frame rate v̇ + ṙ x_J1; yaw rate −r, −ṙ (z up); absolute
         acceleration of joint 1 (u̇ − r(v + r x_J1), v̇ + ṙ x_J1 + r u) in body axes, x reversed.
         """
-        u, v, r = (float(x) for x in nu)  # type: ignore[union-attr]
-        ud, vd, rd = (float(x) for x in nu_dot)  # type: ignore[union-attr]
+        u, v, r = (xp.scalar(x) for x in nu)  # type: ignore[union-attr]
+        ud, vd, rd = (xp.scalar(x) for x in nu_dot)  # type: ignore[union-attr]
         xj = self.bridge_x
         lateral, lateral_rate = v + r * xj, vd + rd * xj
         acc = (-(ud - r * lateral), lateral_rate + r * u)
@@ -553,10 +560,10 @@ class HullModel:
 
     def earth_momentum(self, momentum: ArrayLike, x: float, y: float, psi: float) -> FloatArray:
         """(P_north, P_east, L about the earth origin): constant without external loads."""
-        px, py, pr = (float(v) for v in momentum)  # type: ignore[union-attr]
-        c, s = math.cos(psi), math.sin(psi)
+        px, py, pr = (xp.scalar(v) for v in momentum)  # type: ignore[union-attr]
+        c, s = xp.cos(psi), xp.sin(psi)
         pn, pe = c * px - s * py, s * px + c * py
-        return np.array([pn, pe, pr + x * pe - y * pn])
+        return xp.array([pn, pe, pr + x * pe - y * pn])
 
 
 __all__ = [

@@ -62,7 +62,7 @@ class TailModel:
     ) -> None:
         self.params = params
         self.linear = linear if xp.is_symbolic(linear) else bool(linear)  # a symbol: traced both ways
-        self.recoil = None if recoil is None else np.asarray(recoil, dtype=float)
+        self.recoil = None if recoil is None else xp.asarray(recoil)
         self.hydro = DiscreteLighthill(params) if hydro is None else hydro
         if self.hydro.params != params:
             raise ValueError("TailModel: hydro was built for different parameters than params")

@@ -32,6 +32,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biouuv.components import backend as xp
+
 from .hull import DEFAULT_HULL, HullModel, HullParameters
 from .lighthill import DiscreteLighthill, added_mass_per_length, deflection_basis, link_quadrature
 from .parameters import DEFAULT_TAIL, N_LINKS, TailParameters
@@ -48,11 +50,19 @@ class FreeSwimmingModel:
         hull: hull parameters (filled in, :data:`.hull.DEFAULT_HULL`).
         tail: tail parameters.
         hydrodynamics: ``False`` removes every water load and added mass (the momentum-conservation test).
+        ordered: the mass matrices' products summed in index order (``backend.dot``) instead of numpy's BLAS
+            ``@``: the same bits traced or not (:func:`recoil_inertia`, evaluated in the native TailController's
+            initialisation); the reference's time stepping keeps the faster BLAS.
     """
 
     def __init__(
-        self, hull: HullParameters = DEFAULT_HULL, tail: TailParameters = DEFAULT_TAIL, hydrodynamics: bool = True
+        self,
+        hull: HullParameters = DEFAULT_HULL,
+        tail: TailParameters = DEFAULT_TAIL,
+        hydrodynamics: bool = True,
+        ordered: bool = False,
     ) -> None:
+        self._dot = xp.dot if ordered else np.matmul
         self.hull = HullModel(hull, tail, hydrodynamics)
         self.tail = tail
         self.hydro = DiscreteLighthill(tail)
@@ -66,16 +76,16 @@ class FreeSwimmingModel:
         self._strip_m = np.concatenate((self.hull._strip_added_mass, wt * added_mass_per_length(xi, tail)))
         self._strip_j = np.vstack((np.zeros((nh, N_LINKS)), j))
         self._strip_jp = np.vstack((np.zeros((nh, N_LINKS)), jp))
-        a = np.zeros((len(self._strip_x), NZ))
+        a = xp.zeros((len(self._strip_x), NZ), like=self._strip_x)
         a[:, 1] = 1.0
         a[:, 2] = self._strip_x
         a[:, 3:] = self._strip_j
         self._strip_a = a
-        da = np.zeros_like(a)
+        da = xp.zeros(a.shape, like=a)
         da[:, 2] = -1.0
         da[:, 3:] = self._strip_jp
         self._strip_da = da
-        m_a = (a * self._strip_m[:, None]).T @ a
+        m_a = self._dot((a * self._strip_m[:, None]).T, a)
         m_a[0, 0] += self.hull.surge_added_mass
         self.added_mass = m_a if self.hydrodynamics else np.zeros((NZ, NZ))
         self._te = np.concatenate(([0.0, 1.0, xj - tail.length], self.hydro.arm_te))  # a(L)
@@ -88,32 +98,33 @@ class FreeSwimmingModel:
         u, v, r = z[:3]
         qd = z[3:]
         p = self.tail
-        mass = np.zeros((NZ, NZ))
-        bias = np.zeros(NZ)
-        hull = self.hull
+        hull, dot = self.hull, self._dot
+        like = (hull.bridge_x, p.link_lengths, p.masses)  # symbols (traced) make object arrays
+        mass = xp.zeros((NZ, NZ), like=like)
+        bias = xp.zeros(NZ, like=like)
         # hull: V = (u, v + r x_h)
-        ph = np.zeros((2, NZ))
+        ph = xp.zeros((2, NZ), like=like)
         ph[0, 0] = ph[1, 1] = 1.0
         ph[1, 2] = hull.cg_x
-        mass += hull.mass * ph.T @ ph
+        mass += dot(hull.mass * ph.T, ph)
         mass[2, 2] += hull.yaw_inertia
-        acc_h = np.array([-r * v - r * r * hull.cg_x, r * u])
-        bias += hull.mass * ph.T @ acc_h
+        acc_h = xp.array([-r * v - r * r * hull.cg_x, r * u])
+        bias += dot(hull.mass * ph.T, acc_h)
         # links
         theta = np.cumsum(q)
         thetad = np.cumsum(qd)
         joint = np.zeros(2)
         centripetal = np.zeros(2)  # Σ_{a<i} −l_a θ̇_a² e(θ_a), tail frame
         for i in range(N_LINKS):
-            e = np.array([math.cos(theta[i]), math.sin(theta[i])])
+            e = xp.array([xp.cos(theta[i]), xp.sin(theta[i])])
             g = joint + p.com_distances[i] * e
             jl = point_jacobian(q, p, i + 1, p.com_distances[i])  # tail frame
-            gd = jl @ qd
+            gd = dot(jl, qd)
             gdd0 = centripetal - p.com_distances[i] * thetad[i] ** 2 * e
-            rho = np.array([hull.bridge_x - g[0], g[1]])
-            rho_d = np.array([-gd[0], gd[1]])
-            rho_dd0 = np.array([-gdd0[0], gdd0[1]])
-            pi = np.zeros((2, NZ))
+            rho = xp.array([hull.bridge_x - g[0], g[1]])
+            rho_d = xp.array([-gd[0], gd[1]])
+            rho_dd0 = xp.array([-gdd0[0], gdd0[1]])
+            pi = xp.zeros((2, NZ), like=like)
             pi[0, 0] = pi[1, 1] = 1.0
             pi[0, 2], pi[1, 2] = -rho[1], rho[0]
             pi[0, 3:], pi[1, 3:] = -jl[0], jl[1]
@@ -121,9 +132,9 @@ class FreeSwimmingModel:
             omega[2] = 1.0
             omega[3 : 4 + i] = -1.0
             m_i = p.masses[i]
-            mass += m_i * pi.T @ pi + p.link_inertias[i] * np.outer(omega, omega)
-            a0 = r * np.array([-v, u]) - r * r * rho + 2.0 * r * np.array([-rho_d[1], rho_d[0]]) + rho_dd0
-            bias += m_i * pi.T @ a0
+            mass += dot(m_i * pi.T, pi) + p.link_inertias[i] * np.outer(omega, omega)
+            a0 = r * np.array([-v, u]) - r * r * rho + 2.0 * r * xp.array([-rho_d[1], rho_d[0]]) + rho_dd0
+            bias += dot(m_i * pi.T, a0)
             joint = joint + p.link_lengths[i] * e
             centripetal = centripetal - p.link_lengths[i] * thetad[i] ** 2 * e
         return mass, bias
@@ -208,8 +219,11 @@ def recoil_inertia(tail: TailParameters = DEFAULT_TAIL, hull: HullParameters = D
     yaws back) is 4.7× lighter than H + Λ (README "VCUUV free swimming"). Evaluated at q = 0: over the
     documents' stroke the eigenvalues of the true-to-modelled ratio stay within 2 % of 1.
     """
-    model = FreeSwimmingModel(hull, tail)
+    model = FreeSwimmingModel(hull, tail, ordered=True)
     mass, _ = model.rigid_terms(np.zeros(N_LINKS), np.zeros(NZ))
     mass = mass + model.added_mass
     coupling = mass[:3, 3:]
-    return coupling.T @ np.linalg.solve(mass[:3, :3], coupling)
+    # M_b⁻¹ Cᵀ column by column, written-out Cholesky (M_b is positive definite), sums in index order: the same
+    # operations in the pythonfmu flavour and in the native TailController's initialisation (tail parameters free)
+    columns = [xp.solve_spd(mass[:3, :3], coupling[:, k]) for k in range(N_LINKS)]
+    return xp.dot(coupling.T, np.stack(columns, axis=1))

@@ -25,6 +25,8 @@ the sampled loop is unstable (README "VCUUV free swimming").
 
 from __future__ import annotations
 
+import numpy as np
+
 from biouuv.components import backend as xp
 from biouuv.components.tail.control import bryson_lqr_gains, computed_torque
 from biouuv.components.tail.fmu_variables import ALL_PARAMETERS, tail_parameters_from
@@ -100,12 +102,14 @@ class TailController(BiouuvSlave):
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
     STATIC_ATTRIBUTES = ("model",)
-    #: parameters the native twin is generated for one value of (the recoil inertia needs the hull's model)
-    NATIVE_STRUCTURAL = ("free_swimming",)
 
     def setup(self) -> None:
         params = tail_parameters_from(self).scaled(self.get("model_error"))
-        recoil = recoil_inertia(params) if self.get("free_swimming") else None
+        free = self.get("free_swimming")
+        if xp.is_symbolic(free):  # traced: both models, the recoil selected (M − 0 is M to the bit)
+            recoil = xp.choose(free, lambda: recoil_inertia(params), lambda: np.zeros((N_LINKS, N_LINKS)))
+        else:
+            recoil = recoil_inertia(params) if free else None
         self.model = TailModel(params, linear=self.get("linear"), recoil=recoil)
         self.gains = bryson_lqr_gains(self.get("e_max"), self.get("ed_max"), self.get("v_max"))
 

@@ -4,10 +4,15 @@ checks can read beside the documents' 8 ft, 75 °/s and 10 s."""
 
 from __future__ import annotations
 
-import math
-
+from biouuv.components import backend as xp
 from biouuv.components.tail.manoeuvre import TurnMeter
 from biouuv.slave import BiouuvSlave, Var
+
+_METER = (
+    *("last_mean", "reference", "has_reference", "started", "reached", "start", "change", "target", "psi0"),
+    *("elapsed", "peak", "peak_mean"),
+)
+_FIT = ("origin", "normal", "rhs", "count")
 
 
 class TurnMonitor(BiouuvSlave):
@@ -29,16 +34,37 @@ class TurnMonitor(BiouuvSlave):
         Var("radius", "output", 0.0, "m", "radius of the circle fitted to the path during the turn"),
     )
     DEFAULT_EXPERIMENT = (0.0, 30.0, 0.001)
+    STATIC_ATTRIBUTES = ("meter",)  # its state is mirrored as the wrapper's own (_METER, _FIT)
 
     def setup(self) -> None:
-        self.meter = TurnMeter(float(self.get("window")))
+        self.meter = TurnMeter(xp.scalar(self.get("window")))
+        self.means = self.meter.means
+        self._save()
+
+    def _save(self) -> None:
+        """The meter's state as the wrapper's attributes (the native twin's state is the wrapper's)."""
+        for name in _METER:
+            setattr(self, "meter_" + name, getattr(self.meter, name))
+        for name in _FIT:
+            setattr(self, "fit_" + name, getattr(self.meter.fit, name))
+
+    def _load(self) -> TurnMeter:
+        meter = self.meter
+        for name in _METER:
+            setattr(meter, name, getattr(self, "meter_" + name))
+        for name in _FIT:
+            setattr(meter.fit, name, getattr(self, "fit_" + name))
+        meter.means = self.means
+        return meter
 
     def step(self, t: float, h: float) -> None:
         g = self.get
-        self.meter.add(t, h, float(g("psi")), float(g("r")), float(g("x")), float(g("y")), float(g("psi_ref")))
+        values = (xp.scalar(g(n)) for n in ("psi", "r", "x", "y", "psi_ref"))
+        self._load().add(t, h, *values)
+        self._save()
 
     def compute_outputs(self, t: float) -> None:
-        s = self.meter.state()
+        s = self._load().state()
         for name, value in (
             ("started", s.started),
             ("heading_change", s.heading_change),
@@ -46,6 +72,6 @@ class TurnMonitor(BiouuvSlave):
             ("peak_yaw_rate", s.peak_rate),
             ("peak_mean_yaw_rate", s.peak_mean_rate),
             ("radius", s.radius),
-        ):
-            self.set(name, 0.0 if math.isnan(value) else float(value))
-        self.set("reached", 1.0 if s.reached else 0.0)
+        ):  # NaN (before the command's step, a fit of < 3 points) is reported as 0
+            self.set(name, xp.choose(value == value, lambda value=value: xp.scalar(value), lambda: 0.0))
+        self.set("reached", xp.scalar(s.reached))

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.integrators import rk4
 from biouuv.components.tail.fmu_variables import HYDRO_PARAMETERS, RIGID_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.hull import DEFAULT_HULL, HullModel, HullParameters, TailCoupling
@@ -140,64 +141,79 @@ class VcuuvHull(BiouuvSlave):
     )
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.001)
     STATIC_ATTRIBUTES = ("model", "_inputs")
+    #: the native twin's hull and tail geometry are evaluated at build time (HullModel's profile quadrature,
+    #: strip sums, wetted areas and form factors, at the defaults), with the switches and the sub-step count;
+    #: free: drag_reduction, viscosity and the initial pose and velocity (README "Native FMUs")
+    NATIVE_STRUCTURAL = (
+        *(v.name for v in _HULL_PARAMETERS if v.name not in ("drag_reduction", "viscosity")),
+        *(v.name for v in _TAIL_GEOMETRY),
+        *("hydrodynamics", "substeps", "towed"),
+    )
 
     def setup(self) -> None:
         fields = HullParameters.__dataclass_fields__
         params = HullParameters(
             **{v.name: self.get(v.name) for v in _HULL_PARAMETERS if v.name in fields},
-            density=float(self.get("density")),
+            density=xp.scalar(self.get("density")),
         )
         self.model = HullModel(params, tail_parameters_from(self), bool(self.get("hydrodynamics")))
         first, last = self._index["tail_mass"], self._index["tail_moment"]
         self._inputs = slice(first, last + 1)
-        self.pose = np.array([self.get("x0"), self.get("y0"), self.get("psi0")], dtype=float)
-        self.nu = np.array([self.get(n) for n in ("u0", "v0", "r0")], dtype=float)
+        self.pose = xp.array([self.get("x0"), self.get("y0"), self.get("psi0")])
+        self.nu = xp.array([self.get(n) for n in ("u0", "v0", "r0")])
         self.nu_dot = np.zeros(3)
-        self.p: np.ndarray | None = None  # the momentum, set at the first step (needs the tail's inputs)
-        self.previous: np.ndarray | None = None
-        self.surge = float(self.get("u0")) if self.get("towed") else None
+        # the momentum is set at the first step (it needs the tail's inputs); `started` = 1.0 from then on
+        # (a number, not None: the native twin's state is a fixed vector)
+        self.started = 0.0
+        self.p = np.zeros(3)
+        self.previous = np.zeros(self._inputs.stop - self._inputs.start)
+        self.surge = xp.scalar(self.get("u0")) if self.get("towed") else None
 
     def _coupling(self) -> np.ndarray:
-        return np.array(self.values[self._inputs], dtype=float)
+        return xp.array(self.values[self._inputs])
 
     def step(self, t: float, h: float) -> None:
         model = self.model
         now = self._coupling()
-        if self.p is None:
-            self.p = model.momentum(self.nu, TailCoupling.from_vector(now))
-        ahead = now if self.previous is None else 2.0 * now - self.previous
-        nu_start = np.array(model.body_velocity(self.p, now, self.surge))
+        first = TailCoupling.from_vector
+        self.p = xp.choose(self.started, lambda: self.p, lambda: model.momentum(self.nu, first(now)))
+        ahead = xp.choose(self.started, lambda: 2.0 * now - self.previous, lambda: now)
+        nu_start = xp.array(model.body_velocity(self.p, now, self.surge))
         viscous = model.viscous_loads(*nu_start.tolist())  # the hull's drag, held over the step
         slope = ahead - now
 
         def rates(x: np.ndarray) -> np.ndarray:  # x = (pose, p, s): s = the fraction of the step, ṡ = 1/h
             tail = (now + x[6] * slope).tolist()
-            return np.array((*model.state_rates(x[:6].tolist(), tail, viscous, self.surge), 1.0 / h))
+            return xp.array((*model.state_rates(x[:6].tolist(), tail, viscous, self.surge), 1.0 / h))
 
         x = rk4(rates, np.concatenate((self.pose, self.p, [0.0])), h, int(self.get("substeps")))
         self.pose, self.p = x[:3], x[3:6]
-        self.nu = np.array(model.body_velocity(self.p, ahead, self.surge))
+        self.nu = xp.array(model.body_velocity(self.p, ahead, self.surge))
         self.nu_dot = (self.nu - nu_start) / h
         self.previous = now
+        self.started = 1.0
 
     def compute_outputs(self, t: float) -> None:
         model = self.model
         for name, value in zip(_NAMES, self.nu, strict=True):
-            self.set(name, float(value))
-        x, y, psi = (float(v) for v in self.pose)
+            self.set(name, xp.scalar(value))
+        x, y, psi = (xp.scalar(v) for v in self.pose)
         self.set("x", x)
         self.set("y", y)
         self.set("psi", psi)
-        self.set("drag", model.resistance(float(self.nu[0])))
-        self.set("speed", float(np.hypot(self.nu[0], self.nu[1])))
+        u, v = xp.scalar(self.nu[0]), xp.scalar(self.nu[1])
+        self.set("drag", model.resistance(u))
+        self.set("speed", xp.sqrt(u * u + v * v))
         bridge = model.bridge_motion(self.nu, self.nu_dot)
         self.set("bridge_v", bridge.base.velocity)
         self.set("bridge_rate", bridge.base.rate)
         self.set("bridge_vd", bridge.base.accel)
         self.set("bridge_alpha", bridge.base.alpha)
         self.set("bridge_acc", bridge.acceleration)
-        p = self.p if self.p is not None else model.momentum(self.nu, TailCoupling.from_vector(self._coupling()))
-        self.set("propulsion", -float(self.get("tail_force[1]")) + float(self.nu[2] * p[1]))
+        p = xp.choose(
+            self.started, lambda: self.p, lambda: model.momentum(self.nu, TailCoupling.from_vector(self._coupling()))
+        )
+        self.set("propulsion", -xp.scalar(self.get("tail_force[1]")) + xp.scalar(self.nu[2] * p[1]))
         earth = model.earth_momentum(p, x, y, psi)
         self.set("momentum", earth[:2])
-        self.set("angular_momentum", float(earth[2]))
+        self.set("angular_momentum", xp.scalar(earth[2]))

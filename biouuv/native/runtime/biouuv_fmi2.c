@@ -388,7 +388,29 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
     inst->arg[4] = inst->d;
     inst->res[0] = xnext;
     inst->res[1] = inst->sample;
+#ifdef MODEL_SAMPLE
+    /* a step that reads its windows' means: the sample first, added, then the step with the means after it
+     * (RunningWindow.add, then .mean() in the Python step); a discarded step leaves the sample in the window */
+    {
+        double sample_only[AT_LEAST_1(WIN_TOTAL)], smean[AT_LEAST_1(WIN_TOTAL)], samp[AT_LEAST_1(WIN_TOTAL)];
+        inst->res[0] = sample_only;
+        if (MODEL_SAMPLE(inst->arg, inst->res, inst->iw, inst->w, 0)) return error_(inst, "%s: step failed", MODEL_NAME);
+        for (k = 0; k < N_WIN; k++) {
+            if (biouuv_window_add(&inst->win[k], &sample_only[offset], h))
+                return error_(inst, "%s: out of memory", MODEL_NAME);
+            biouuv_window_mean(&inst->win[k], &smean[offset]);
+            biouuv_window_amplitude(&inst->win[k], &samp[offset]);
+            offset += WIN_WIDTH[k];
+        }
+        offset = 0;
+        inst->arg[5] = smean;
+        inst->arg[6] = samp;
+        inst->res[0] = xnext;
+        if (MODEL_STEP(inst->arg, inst->res, inst->iw, inst->w, 0)) return error_(inst, "%s: step failed", MODEL_NAME);
+    }
+#else
     if (MODEL_STEP(inst->arg, inst->res, inst->iw, inst->w, 0)) return error_(inst, "%s: step failed", MODEL_NAME);
+#endif
     for (k = 0; k < N_X; k++) {
         if (!isfinite(xnext[k])) {
             logf_(inst, fmi2Discard, "logStatusError", "%s: step at t=%.9g (h=%.3g) gave a non-finite state", MODEL_NAME,
@@ -397,10 +419,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
         }
     }
     memcpy(inst->x, xnext, sizeof(double) * (size_t)N_X);
+#ifndef MODEL_SAMPLE
     for (k = 0; k < N_WIN; k++) {
         if (biouuv_window_add(&inst->win[k], &inst->sample[offset], h)) return error_(inst, "%s: out of memory", MODEL_NAME);
         offset += WIN_WIDTH[k];
     }
+#endif
     inst->time = t + h;
     if (compute_outputs(inst)) return error_(inst, "%s: computing the outputs failed", MODEL_NAME);
     return fmi2OK;
