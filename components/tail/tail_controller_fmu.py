@@ -20,7 +20,9 @@ frame in the chain's Coriolis terms (:meth:`.model.TailModel.mass_matrix_and_bia
 towing tank. ``free_swimming``: the model's inertia is the one the actuators see when the hull is free to recoil,
 H + Λ − C M_b⁻¹ Cᵀ (:func:`.swimming.recoil_inertia`, the default hull): without it the fixed-base law over-drives
 the tail's swing mode 4.7-fold on the free-swimming vehicle, and K_D·h = 0.53 becomes 2.5 > 2 at a 1 ms step —
-the sampled loop is unstable (README "VCUUV free swimming").
+the sampled loop is unstable (README "VCUUV free swimming"). The native twin traces it (a free parameter): the
+recoil inertia is computed in its initialisation from the controller's own tail parameters and ``model_error``,
+and selected by the flag (README "Native FMUs").
 """
 
 from __future__ import annotations
