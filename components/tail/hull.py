@@ -94,9 +94,11 @@ def ittc_friction(reynolds: float) -> float:
     """ITTC-1957 model-ship correlation line C_F = 0.075 / (log₁₀ Re − 2)², Re floored at 10⁵.
 
     log₁₀ Re as ln Re / ln 10 (``backend.log``: the C library's ``log`` in both FMU flavours; CasADi has no
-    ``log10`` of its own)."""
+    ``log10`` of its own), the square as a product (the C compiler turns ``pow(x, 2)`` into x·x, which the C
+    library's ``pow`` can miss by an ulp)."""
     re = xp.choose(reynolds > MIN_REYNOLDS, lambda: xp.scalar(reynolds), lambda: MIN_REYNOLDS)
-    return 0.075 / (xp.log(re) / _LN10 - 2.0) ** 2
+    excess = xp.log(re) / _LN10 - 2.0
+    return 0.075 / (excess * excess)
 
 
 def body_form_factor(diameter: float, length: float) -> float:

@@ -6,8 +6,8 @@ Independent reference: the pythonfmu FMUs of the same components (the numpy code
 CPython), in the same scenario and the same master. Every recorded signal must agree to the issue's criterion,
 1e-10 relative to max(|value|, 1e-3 of the signal's range).
 
-Measured over the scenarios' whole length (README "Native FMUs"): vcuuv_free_swimming (90 s) and
-vcuuv_drag_reduction (60 s) to the bit except ``hull.drag`` (≤ 3.5e-16), vcuuv_turn (30 s) in the README.
+Measured over the scenarios' whole length (README "Native FMUs"): vcuuv_free_swimming (90 s),
+vcuuv_drag_reduction (60 s) and vcuuv_turn (30 s) equal to the bit on every recorded signal.
 Here shortened for CI: 3 s of each free-swimming run, 7 s of the turn (the heading command steps at 5 s, so the
 heading law's bias, the turn monitor's start and its circle fit are exercised), and the turn with non-default
 values of the parameters that stay free (one of each component), including ``model_error`` on the free-swimming
