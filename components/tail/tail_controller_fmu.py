@@ -20,10 +20,14 @@ frame in the chain's Coriolis terms (:meth:`.model.TailModel.mass_matrix_and_bia
 towing tank. ``free_swimming``: the model's inertia is the one the actuators see when the hull is free to recoil,
 H + Λ − C M_b⁻¹ Cᵀ (:func:`.swimming.recoil_inertia`, the default hull): without it the fixed-base law over-drives
 the tail's swing mode 4.7-fold on the free-swimming vehicle, and K_D·h = 0.53 becomes 2.5 > 2 at a 1 ms step —
-the sampled loop is unstable (README "VCUUV free swimming").
+the sampled loop is unstable (README "VCUUV free swimming"). The native twin traces it (a free parameter): the
+recoil inertia is computed in its initialisation from the controller's own tail parameters and ``model_error``,
+and selected by the flag (README "Native FMUs").
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from biouuv.components import backend as xp
 from biouuv.components.tail.control import bryson_lqr_gains, computed_torque
@@ -100,12 +104,14 @@ class TailController(BiouuvSlave):
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
     STATIC_ATTRIBUTES = ("model",)
-    #: parameters the native twin is generated for one value of (the recoil inertia needs the hull's model)
-    NATIVE_STRUCTURAL = ("free_swimming",)
 
     def setup(self) -> None:
         params = tail_parameters_from(self).scaled(self.get("model_error"))
-        recoil = recoil_inertia(params) if self.get("free_swimming") else None
+        free = self.get("free_swimming")
+        if xp.is_symbolic(free):  # traced: both models, the recoil selected (M − 0 is M to the bit)
+            recoil = xp.choose(free, lambda: recoil_inertia(params), lambda: np.zeros((N_LINKS, N_LINKS)))
+        else:
+            recoil = recoil_inertia(params) if free else None
         self.model = TailModel(params, linear=self.get("linear"), recoil=recoil)
         self.gains = bryson_lqr_gains(self.get("e_max"), self.get("ed_max"), self.get("v_max"))
 
