@@ -292,27 +292,33 @@ def total(a: Any, axis: int | None = None) -> Any:
 
 
 def solve_spd(a: Any, b: Any) -> Any:
-    """x with a x = b for a symmetric positive definite ``a`` (n×n, b of n): a = L Lᵀ, then two triangular solves.
+    """x with a x = b for a symmetric positive definite ``a`` (n×n, b of n, or n×m: m right-hand sides):
+    a = L Lᵀ, then two triangular solves per column.
 
     Written out, so numbers (Python floats) and symbols (the generated C) take the same IEEE operations in the
-    same order (every sum starts from 0.0 and adds in index order). Numbers: ``None`` if ``a`` is not positive
+    same order (every sum starts from 0.0 and adds in index order); L is factored once for all the columns,
+    and each column takes the operations of the one-column solve. Numbers: ``None`` if ``a`` is not positive
     definite (the caller falls back to LU); symbols: the square root of a negative pivot gives NaN, which the
     native FMU reports as a discarded step.
     """
     symbolic = is_symbolic(a, b)
     dtype = object if symbolic else float
     rows = np.asarray(a, dtype=dtype).tolist()
-    rhs = np.asarray(b, dtype=dtype).ravel().tolist()
-    x = _cholesky_solver(len(rows))(rows, rhs, sqrt if symbolic else math.sqrt, not symbolic)
-    return None if x is None else np.array(x, dtype=dtype)
+    rhs = np.asarray(b, dtype=dtype)
+    columns = [rhs.ravel().tolist()] if rhs.ndim == 1 else rhs.T.tolist()
+    x = _cholesky_solver(len(rows), len(columns))(rows, columns, sqrt if symbolic else math.sqrt, not symbolic)
+    if x is None:
+        return None
+    return np.array(x[0], dtype=dtype) if rhs.ndim == 1 else np.array(x, dtype=dtype).T
 
 
-@lru_cache(maxsize=8)
-def _cholesky_solver(n: int) -> Callable[..., list[Any] | None]:
-    """The n×n Cholesky solve as straight-line Python (written once per n; 4× faster than loops at n = 4).
+@lru_cache(maxsize=16)
+def _cholesky_solver(n: int, m: int = 1) -> Callable[..., list[Any] | None]:
+    """The n×n Cholesky solve of m columns as straight-line Python (written once per (n, m); 4× faster than
+    loops at n = 4).
 
-    l_jj = √(a_jj − Σ_{k<j} l_jk²), l_ij = (a_ij − Σ_{k<j} l_ik l_jk) / l_jj, then L y = b, Lᵀ x = y; every Σ
-    starts from 0.0 and adds in index order.
+    l_jj = √(a_jj − Σ_{k<j} l_jk²), l_ij = (a_ij − Σ_{k<j} l_ik l_jk) / l_jj, then per column L y = b,
+    Lᵀ x = y; every Σ starts from 0.0 and adds in index order.
     """
 
     def chain(terms: list[str]) -> str:
@@ -324,18 +330,21 @@ def _cholesky_solver(n: int) -> Callable[..., list[Any] | None]:
     lines = ["def solve(a, b, sqrt, check):"]
     for i in range(n):
         lines.append(f"    {', '.join(f'a{i}_{j}' for j in range(n))}, = a[{i}]")
-    lines.append(f"    {', '.join(f'b{i}' for i in range(n))}, = b")
     for j in range(n):
         lines.append(f"    d = a{j}_{j} - {chain([f'l{j}_{k} * l{j}_{k}' for k in range(j)])}")
         lines.append("    if check and not d > 0.0:\n        return None")
         lines.append(f"    l{j}_{j} = sqrt(d)")
         for i in range(j + 1, n):
             lines.append(f"    l{i}_{j} = (a{i}_{j} - {chain([f'l{i}_{k} * l{j}_{k}' for k in range(j)])}) / l{j}_{j}")
+    lines.append("    out = []")
+    lines.append("    for column in b:")
+    lines.append(f"        {', '.join(f'b{i}' for i in range(n))}, = column")
     for i in range(n):
-        lines.append(f"    y{i} = (b{i} - {chain([f'l{i}_{k} * y{k}' for k in range(i)])}) / l{i}_{i}")
+        lines.append(f"        y{i} = (b{i} - {chain([f'l{i}_{k} * y{k}' for k in range(i)])}) / l{i}_{i}")
     for i in range(n - 1, -1, -1):
-        lines.append(f"    x{i} = (y{i} - {chain([f'l{k}_{i} * x{k}' for k in range(i + 1, n)])}) / l{i}_{i}")
-    lines.append(f"    return [{', '.join(f'x{i}' for i in range(n))}]")
+        lines.append(f"        x{i} = (y{i} - {chain([f'l{k}_{i} * x{k}' for k in range(i + 1, n)])}) / l{i}_{i}")
+    lines.append(f"        out.append([{', '.join(f'x{i}' for i in range(n))}])")
+    lines.append("    return out")
     namespace: dict[str, Any] = {}
     exec("\n".join(lines), namespace)  # our own text, built above
     return namespace["solve"]

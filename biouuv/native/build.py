@@ -69,11 +69,12 @@ NATIVE_COMPONENTS = (
     "JointSensor",
     "TorqueDisturbance",
     "SpineWaveLoads",
+    "JointKalmanFilter",
     *("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane", "PaperDivePlane"),  # NRL
 )
 #: the C twin of components/counter_rng.py, shipped in sources/ by the FMUs with seeded draws
 COUNTER_RNG = Path(__file__).resolve().parents[2] / "components" / "counter_rng.h"
-NATIVE_FORMAT = 1  # bump when the generator's output changes
+NATIVE_FORMAT = 2  # bump when the generator's output changes
 STAMP_NAME = "resources/biouuv_native_build.json"
 CFLAGS = ["-std=c11", "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-Wall", "-Wno-unused-parameter"]
 
@@ -133,6 +134,7 @@ def _tables(
     windows: list[int],
     structural: dict[str, float],
     draws: list[tuple[int, int]] = (),  # type: ignore[assignment]
+    outputs_write_state: bool = False,
 ) -> str:
     """model_tables.h: the VARIABLES table and the generated functions' sizes, for biouuv_fmi2.c."""
     name = cls.__name__
@@ -191,6 +193,7 @@ def _tables(
         f"#define MODEL_DRAWS {name}_draws\n" if draws else "",
         _array("unsigned long long", "DRAW_STREAM", [f"{s}ULL" for s, _ in draws]),
         _array("int", "DRAW_COUNT", [str(c) for _, c in draws]),
+        f"#define OUTPUTS_WRITE_STATE {int(outputs_write_state)}\n",
         "#endif\n",
     ]
     return "".join(lines)
@@ -227,10 +230,14 @@ def generate(component: Component, digest: str) -> Generated:
     x0, durations = trace.init(v)
     x1, sample = trace.step(t, h, x, v)
     u = ca.SX.sym("draws", sum(r.count for r in trace.draws))
-    y = trace.outputs(t, x, v, wmean, wamp, u)
+    if trace.outputs_write_state:  # x_out: the state compute_outputs leaves (it writes some of it)
+        y, x_out_value = trace.outputs(t, x, v, wmean, wamp, u)
+        x_out = [x_out_value]
+    else:
+        y, x_out = trace.outputs(t, x, v, wmean, wamp, u), []
     par = ca.vertcat(*[v[i] for i in fixed]) if fixed else ca.SX(0, 1)
     if fixed:
-        (x1, sample, y), symbols, parametric = ca.extract_parametric([x1, sample, y], par)
+        (x1, sample, y, *x_out), symbols, parametric = ca.extract_parametric([x1, sample, y, *x_out], par)
         d = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
         d_value = ca.vertcat(*parametric) if parametric else ca.SX(0, 1)
     else:
@@ -239,7 +246,11 @@ def generate(component: Component, digest: str) -> Generated:
     f_init = ca.Function(f"{name}_init", [v], [x0, durations, d_value], ["v"], ["x0", "duration", "d"])
     f_step = ca.Function(f"{name}_step", [t, h, x, v, d], [x1, sample], ["t", "h", "x", "v", "d"], ["x1", "sample"])
     f_out = ca.Function(
-        f"{name}_outputs", [t, x, v, d, wmean, wamp, u], [y], ["t", "x", "v", "d", "wmean", "wamp", "draws"], ["y"]
+        f"{name}_outputs",
+        [t, x, v, d, wmean, wamp, u],
+        [y, *x_out],
+        ["t", "x", "v", "d", "wmean", "wamp", "draws"],
+        ["y", *(["x_out"] if x_out else [])],
     )
     functions = {"init": f_init, "step": f_step, "outputs": f_out}
     if trace.requests is not None:
@@ -265,6 +276,7 @@ def generate(component: Component, digest: str) -> Generated:
         [w.width for w in trace.windows],
         structural,
         [(r.stream, r.count) for r in trace.draws],
+        trace.outputs_write_state,
     )
     for runtime in RUNTIME_SOURCES:
         sources[runtime] = (RUNTIME_DIR / runtime).read_text()

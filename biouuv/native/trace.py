@@ -8,7 +8,9 @@ records the expressions the outputs receive. The physics runs unchanged on them 
 - ``init(v) -> (x0, window durations)``: the state after :meth:`~biouuv.slave.BiouuvSlave.setup`;
 - ``step(t, h, x, v) -> (x_next, window samples)``: :meth:`~biouuv.slave.BiouuvSlave.step` on the state ``x``;
 - ``outputs(t, x, v, window means, window amplitudes) -> y``: :meth:`~biouuv.slave.BiouuvSlave.compute_outputs`,
-  one entry per output variable in value-reference order.
+  one entry per output variable in value-reference order; if ``compute_outputs`` writes state attributes (the
+  Kalman filter's posterior, latched when its outputs are computed) also ``x_out``, the state after it, which
+  the runtime stores each time it computes the outputs (as the pythonfmu FMU keeps the attributes).
 
 The state is every attribute ``setup`` creates that is not in ``STATIC_ATTRIBUTES``: numbers and arrays are
 flattened into ``x`` (sorted by name); a :class:`~biouuv.components.tail.window.RunningWindow` is a primitive of
@@ -204,6 +206,8 @@ class Trace:
     #: the seeded draws of ``outputs`` (a runtime primitive) and ``requests(t, x, v)`` -> (seed, first) each
     draws: list[DrawRequest] = field(default_factory=list)
     requests: ca.Function | None = None
+    #: ``outputs`` also returns the state (``x_out``): compute_outputs writes some of it (the runtime stores it)
+    outputs_write_state: bool = False
 
     @property
     def name(self) -> str:
@@ -266,7 +270,12 @@ class _Tracer:
             if ref is not None:
                 return values[ref]
             start, stop = slices[name]
-            return np.array(values[start:stop], dtype=object)
+            names = [self.variables[r].name for r in range(start, stop)]
+            if all(n in structural for n in names):  # a structural vector: its numbers
+                return np.array([structural[n] for n in names], dtype=float)
+            return np.array(
+                [structural.get(n, values[r]) for n, r in zip(names, range(start, stop), strict=True)], dtype=object
+            )
 
         def set_(_self: Any, name: str, value: Any) -> None:
             ref = index.get(name)
@@ -405,11 +414,18 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     if missing:
         raise TraceError(f"{name}.compute_outputs does not set {', '.join(missing)}")
     y = [recorded[r] for r in refs]
+    # state that compute_outputs writes (a latched value, e.g. the Kalman filter's posterior): an output too
+    x_out = _sx(tracer.read_state(obj, slots))
+    writes_state = any(not ca.is_equal(x_out[i], x[i]) for i in range(nx))
     draws = list(_DRAWS)
     _DRAWS.clear()
     u = ca.vertcat(*[d.symbols for d in draws]) if draws else ca.SX(0, 1)
     f_out = ca.Function(
-        f"{name}_outputs", [t, x, v, wmean, wamp, u], [_sx(y)], ["t", "x", "v", "wmean", "wamp", "draws"], ["y"]
+        f"{name}_outputs",
+        [t, x, v, wmean, wamp, u],
+        [_sx(y), *([x_out] if writes_state else [])],
+        ["t", "x", "v", "wmean", "wamp", "draws"],
+        ["y", *(["x_out"] if writes_state else [])],
     )
     requests = None
     if draws:
@@ -417,4 +433,4 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
         if ca.depends_on(req, u):
             raise TraceError(f"{name}: the seed or index of a draw depends on another draw")
         requests = ca.Function(f"{name}_draws", [t, x, v], [req], ["t", "x", "v"], ["request"])
-    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out, draws, requests)
+    return Trace(cls, slots, windows, tracer.structural, f_init, f_step, f_out, draws, requests, writes_state)

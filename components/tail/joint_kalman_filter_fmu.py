@@ -12,22 +12,32 @@ innovation squared ``nis`` (χ² with 8 degrees of freedom when the filter is co
   Δ²(N²/3 + 1/12) per channel.
 - Q_d = diag(max |ε/(1 − ε) τ̂̇|)² h², computed at initialisation from the filter's own model on the
   documents' reference trajectory at the start value of ``U`` (ε = ``model_perturbation``, 0.25).
+- Native twin (issue 18): the same code traced. Q_d's peak loads come from :func:`load_basis` of the unscaled
+  model computed at build time, so the tail parameters, ``linear`` and the converters' ``bits``/``rate_bits``
+  are structural (``NATIVE_STRUCTURAL``: refused by name at initialisation if changed); ``model_error``, ``U``'s
+  start value, ``model_perturbation``, the converters' ranges and noise levels and ``q0``/``qd0`` stay free
+  (the generated C combines the basis with them at initialisation, :func:`load_from_basis`).
 - Timing: at each communication point the estimate is the correction of the prior with the measurement
   present then (recomputed if that input changes); a step predicts the next prior from it with ``tau``
   held, so under Gauss-Seidel (plant, sensor, filter, controller) the controller's torque of t_n is the one
-  the plant integrates over [t_n, t_n + h].
+  the plant integrates over [t_n, t_n + h]. The state is the prior (``prior_x``, ``prior_p``) and the posterior
+  the outputs last showed (``posterior_x``, ``posterior_p``, written by ``compute_outputs``; the native runtime
+  stores what its outputs function writes to the state the same way).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from biouuv.components import backend as xp
 from biouuv.components.tail.fmu_variables import ALL_PARAMETERS, tail_parameters_from
 from biouuv.components.tail.kalman import (
     MODEL_PERTURBATION,
+    Estimate,
     TailKalmanFilter,
     converter_variance,
-    unmodelled_load,
+    load_basis,
+    load_from_basis,
 )
 from biouuv.components.tail.model import TailModel
 from biouuv.components.tail.parameters import DEFAULT_SPEED, N_LINKS
@@ -82,26 +92,34 @@ class JointKalmanFilter(BiouuvSlave):
     )
     DEFAULT_EXPERIMENT = (0.0, 10.0, 0.001)
     STATIC_ATTRIBUTES = ("filter",)
+    #: the native twin takes the load basis (256 inverse dynamics and an FFT) from the build: its inputs are fixed
+    NATIVE_STRUCTURAL = (*(v.name for v in ALL_PARAMETERS), "linear", "bits", "rate_bits")
 
     def setup(self) -> None:
         g = self.get
-        params = tail_parameters_from(self).scaled(g("model_error"))
-        model = TailModel(params, linear=bool(g("linear")))
+        params = tail_parameters_from(self)
+        linear = bool(g("linear"))
+        model = TailModel(params.scaled(g("model_error")), linear=linear)
         angle = Converter(int(g("bits")), g("full_scale"), g("noise_levels"))
         rate = Converter(int(g("rate_bits")), g("rate_full_scale"), g("rate_noise_levels"))
-        load = unmodelled_load(model, float(g("U")), float(g("model_perturbation")))
+        # the unscaled model's loads × model_error (the inverse dynamics is linear in every mass, inertia and ρ)
+        basis = load_basis(TailModel(params, linear=linear))
+        load = load_from_basis(basis, xp.scalar(g("U")), xp.scalar(g("model_perturbation")), g("model_error"))
         self.filter = TailKalmanFilter(model, converter_variance(angle), converter_variance(rate), load.rate)
         # prior: nothing known beyond the converters' ranges and the largest unknown load
-        sigma = np.concatenate(([angle.full_scale] * N_LINKS, [rate.full_scale] * N_LINKS, load.amplitude))
-        self.prior = self.filter.initial(g("q0"), g("qd0"), sigma)
-        self.posterior = self.prior
+        ranges = xp.array([angle.full_scale] * N_LINKS + [rate.full_scale] * N_LINKS)
+        prior = self.filter.initial(g("q0"), g("qd0"), np.concatenate((ranges, load.amplitude)))
+        self.prior_x, self.prior_p = prior
+        self.posterior_x, self.posterior_p = prior
 
     def step(self, t: float, h: float) -> None:
-        self.prior = self.filter.predict(self.posterior, self.get("tau"), float(self.get("U")), h)
+        posterior = Estimate(self.posterior_x, self.posterior_p)
+        self.prior_x, self.prior_p = self.filter.predict(posterior, self.get("tau"), xp.scalar(self.get("U")), h)
 
     def compute_outputs(self, t: float) -> None:
-        self.posterior, nis = self.filter.correct(self.prior, self.get("q_meas"), self.get("qd_meas"))
-        est = self.posterior
+        prior = Estimate(self.prior_x, self.prior_p)
+        est, nis = self.filter.correct(prior, self.get("q_meas"), self.get("qd_meas"))
+        self.posterior_x, self.posterior_p = est
         sigma = est.sigma
         self.set("q", est.q)
         self.set("qd", est.qd)

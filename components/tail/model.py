@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import lapack
 
 from biouuv.components import backend as xp
 
@@ -25,20 +24,15 @@ FloatArray = NDArray[np.float64]
 
 def solve_spd(a: ArrayLike, b: ArrayLike) -> FloatArray:
     """x with a x = b for a symmetric positive definite ``a`` (Cholesky, :func:`components.backend.solve_spd`:
-    written out, so the pythonfmu and the native FMUs take the same operations; ~10 µs at 4×4).
+    written out, so the pythonfmu and the native FMUs take the same operations; ~10 µs at 4×4); ``b`` a vector
+    or a matrix of right-hand sides (the Kalman filter's gain, :mod:`.kalman`).
 
-    Falls back to LU (``numpy.linalg.solve``) if ``a`` is not positive definite; a 2-D ``b`` (several right-hand
-    sides, :mod:`.kalman`) goes to LAPACK directly.
+    Falls back to LU (``numpy.linalg.solve``) if ``a`` is not positive definite.
     """
-    if np.ndim(b) == 1:
-        x = xp.solve_spd(a, b)
-        if x is not None:
-            return x
-        return np.linalg.solve(a, b)
-    _, x, info = lapack.dposv(a, b)
-    if info != 0:
-        return np.linalg.solve(a, b)
-    return x
+    x = xp.solve_spd(a, b)
+    if x is not None:
+        return x
+    return np.linalg.solve(a, b)
 
 
 class TailModel:
@@ -118,6 +112,14 @@ class TailModel:
         """τ_total = (H + Λ) q̈ + c + Ω q̇ + Θ q [N m] for one state."""
         h, c = self.rigid_terms(q, qd)
         return xp.dot(h + self.hydro.Lambda, xp.asarray(qdd)) + c - self.hydro.velocity_position_loads(q, qd, U)
+
+    def inverse_dynamics_by_speed(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> FloatArray:
+        """(τ₀, τ₁, τ₂) (3, 4) [N m, N s, N s²/m] with τ_total = τ₀ + U τ₁ + U² τ₂ at every speed U:
+        τ₀ = (H + Λ) q̈ + c, τ₁ = Ω₁ q̇, τ₂ = Θ₂ q (Ω = U Ω₁, Θ = U² Θ₂; :meth:`inverse_dynamics`'s terms)."""
+        h, c = self.rigid_terms(q, qd)
+        hydro = self.hydro
+        moving = xp.dot(h + hydro.Lambda, xp.asarray(qdd)) + c
+        return xp.array([moving, xp.dot(xp.asarray(qd), hydro.Omega1.T), xp.dot(xp.asarray(q), hydro.Theta2.T)])
 
     def rigid_acceleration(self, q: ArrayLike, qd: ArrayLike, tau_in: ArrayLike, added_mass: ArrayLike) -> FloatArray:
         """q̈ [rad/s²] from (H(q) + Λ) q̈ = τ_in − c(q, q̇), Λ = ``added_mass`` given [kg m²].

@@ -180,16 +180,16 @@ def inverse_dynamics_jacobians(
     ∂c_i/∂q̇_m = Σ_pk sin φ_p (W_pmki + W_pkmi) q̇_k  (= 2 C_im for the Christoffel matrix C).
     """
     k = _coefficients(p)
-    angles = _pair_angles(q)
-    cs = np.array([math.cos(a) for a in angles])
-    sn = np.array([math.sin(a) for a in angles])
-    qd = np.asarray(qd, dtype=float)
+    cs, sn = _cos(q), _sin(q)
+    qd = xp.asarray(qd)
     n, npairs = N_LINKS, len(PAIRS)
-    s = qd @ (qd @ k.W_flat.reshape(npairs * n, n, n)).reshape(npairs, n, n)  # S[p, i]
-    b_qdd = k.B @ np.asarray(qdd, dtype=float)  # (B^p q̈)_i [p, i]
-    d_q = ((s * cs[:, None]) - (b_qdd * sn[:, None])).T @ k.D
-    sw = (sn @ k.W_flat.reshape(npairs, n * n * n)).reshape(n, n, n)  # Σ_p sin φ_p W[p, j, k, i]
-    d_qd = ((qd @ sw) + (qd @ sw.reshape(n, n * n)).reshape(n, n)).T
+    # every contraction in index order (backend.dot): the native twin of the Kalman filter traces this
+    w_jk = xp.dot(k.W_flat.reshape(npairs * n, n, n).transpose(0, 2, 1), qd)  # Σ_k W[p, j, k, i] q̇_k
+    s = xp.dot(w_jk.reshape(npairs, n, n).transpose(0, 2, 1), qd)  # S[p, i]
+    b_qdd = xp.dot(k.B, xp.asarray(qdd))  # (B^p q̈)_i [p, i]
+    d_q = xp.dot(((s * cs[:, None]) - (b_qdd * sn[:, None])).T, k.D)
+    sw = xp.dot(sn, k.W_flat.reshape(npairs, n * n * n)).reshape(n, n, n)  # Σ_p sin φ_p W[p, j, k, i]
+    d_qd = (xp.dot(sw.transpose(0, 2, 1), qd) + xp.dot(qd, sw.reshape(n, n * n)).reshape(n, n)).T
     return d_q, d_qd
 
 

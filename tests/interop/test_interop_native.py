@@ -71,10 +71,10 @@ def test_export_ssp_native_carries_the_native_fmus(native_fmus: dict[str, Path],
 
 def test_export_ssp_native_names_component_without_twin(native_fmus: dict[str, Path], tmp_path: Path) -> None:
     """A scenario with a component that has no native twin: exit 2, naming it, and no archive written."""
-    ssp = tmp_path / "kalman.ssp"
-    r = run_cli("export-ssp", "--native", str(SCENARIOS / "vcuuv_kalman_noise.yaml"), "-o", str(ssp))
+    ssp = tmp_path / "spring_pid.ssp"  # the demo's MassSpringDamper (no vehicle component: no twin)
+    r = run_cli("export-ssp", "--native", str(SCENARIOS / "spring_pid.yaml"), "-o", str(ssp))
     assert r.returncode == 2, r.stdout + r.stderr
-    assert "JointKalmanFilter" in r.stderr and "no native twin" in r.stderr and "Traceback" not in r.stderr
+    assert "MassSpringDamper" in r.stderr and "no native twin" in r.stderr and "Traceback" not in r.stderr
     assert not ssp.exists()
 
 

@@ -286,10 +286,10 @@ def test_bryson_gains_closed_form_equal_python_control() -> None:
 
 def test_run_native_names_component_without_twin(fmu_dir: Path, native_fmus: dict[str, Path]) -> None:
     """biouuv run --native on a scenario with a component that has no native twin: exit 2, naming it."""
-    scenario = SCENARIOS / "vcuuv_kalman_noise.yaml"
+    scenario = SCENARIOS / "spring_pid.yaml"  # the demo's MassSpringDamper (no vehicle component: no twin)
     result = run_cli("run", "--native", "--no-plot", "--stop-time", "0.01", str(scenario))
     assert result.returncode == 2, result.stderr
-    assert "JointKalmanFilter" in result.stderr and "no native twin" in result.stderr
+    assert "MassSpringDamper" in result.stderr and "no native twin" in result.stderr
 
 
 def test_fmu_state_round_trip(native_fmus: dict[str, Path], tmp_path: Path) -> None:

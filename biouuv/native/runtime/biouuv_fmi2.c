@@ -28,6 +28,10 @@
 #include "counter_rng.h"
 #endif
 
+#ifndef OUTPUTS_WRITE_STATE
+#define OUTPUTS_WRITE_STATE 0
+#endif
+
 #define AT_LEAST_1(n) ((n) > 0 ? (n) : 1)
 
 typedef struct {
@@ -178,7 +182,16 @@ static int compute_outputs(Instance *inst) {
     inst->arg[5] = inst->wamp;
     inst->arg[6] = inst->draws;
     inst->res[0] = inst->y;
+#if OUTPUTS_WRITE_STATE
+    /* the state compute_outputs writes (a latched value, e.g. the Kalman filter's posterior): kept, as the
+     * pythonfmu FMU keeps the attributes; written to a copy first (the function still reads x) */
+    double xout[AT_LEAST_1(N_X)];
+    inst->res[1] = xout;
     if (MODEL_OUTPUTS(inst->arg, inst->res, inst->iw, inst->w, 0)) return -1;
+    memcpy(inst->x, xout, sizeof(double) * (size_t)N_X);
+#else
+    if (MODEL_OUTPUTS(inst->arg, inst->res, inst->iw, inst->w, 0)) return -1;
+#endif
     for (k = 0; k < N_OUT; k++) inst->v[OUT_VR[k]] = inst->y[k];
     inst->outputs_stale = 0;
     return 0;
