@@ -162,9 +162,15 @@ def _select(condition: Any, a: Any, b: Any) -> Any:
         a, b = np.broadcast_arrays(np.asarray(a, dtype=object), np.asarray(b, dtype=object))
         out = np.empty(a.shape, dtype=object)
         for idx in np.ndindex(a.shape):
-            out[idx] = SYMBOLIC.if_else(condition, a[idx], b[idx])
+            x, y = a[idx], b[idx]
+            same = isinstance(x, _NUMBER) and isinstance(y, _NUMBER) and _same_number(x, y)
+            out[idx] = x if same else SYMBOLIC.if_else(condition, x, y)  # equal numbers: no select (zeros stay 0.0)
         return out
     return SYMBOLIC.if_else(condition, a, b)
+
+
+def _same_number(x: Any, y: Any) -> bool:
+    return x == y and math.copysign(1.0, x) == math.copysign(1.0, y)
 
 
 def maximum(x: Any, y: Any) -> Any:
@@ -255,6 +261,8 @@ def dot(a: Any, b: Any) -> Any:
     k = a.shape[-1]
     if b.shape[0] != k:
         raise ValueError(f"dot: shapes {a.shape} and {b.shape} do not align")
+    if a.dtype == object or b.dtype == object:
+        return _symbolic_dot(a, b)
     an, bn = a.ndim, b.ndim
     if an == 1 and bn == 2:  # the common cases first, summed directly (numpy's 2-D axis-0 sum runs in order)
         if b.shape[1] > 1:
@@ -280,6 +288,37 @@ def dot(a: Any, b: Any) -> Any:
     shape = (k,) + (1,) * (an - 1) + b.shape[1:]
     products = np.multiply(np.moveaxis(a, -1, 0)[..., None], b.reshape(shape), order="C")
     return _ordered_sum(products, a.shape[:-1] + b.shape[1:])
+
+
+def _is_number(v: Any, value: float) -> bool:
+    return (type(v) is float or isinstance(v, _NUMBER)) and v == value
+
+
+def _symbolic_dot(a: np.ndarray, b: np.ndarray) -> Any:
+    """:func:`dot` of object arrays (symbols): the same ordered sums, without the products by a literal 0 or 1.
+
+    A structural zero (a number 0.0 in the array, e.g. the Kalman filter's Jacobian's empty blocks) contributes
+    ±0 to the numeric sum, which leaves every other sum unchanged (x + ±0 = x), so the traced sum skips it;
+    1.0·x = x exactly. Only the sign of a zero result and a NaN that a skipped 0·∞ would make can differ.
+    (The 12-state filter's step: 88 k → ~40 k instructions.)
+    """
+    k = a.shape[-1]
+    left = a.reshape(-1, k)
+    right = b.reshape(k, -1)
+    out = np.empty((left.shape[0], right.shape[1]), dtype=object)
+    for i in range(left.shape[0]):
+        row = left[i]
+        for j in range(right.shape[1]):
+            acc: Any = None
+            for kk in range(k):
+                x, y = row[kk], right[kk, j]
+                if _is_number(x, 0.0) or _is_number(y, 0.0):
+                    continue
+                term = y if _is_number(x, 1.0) else x if _is_number(y, 1.0) else x * y
+                acc = term if acc is None else acc + term
+            out[i, j] = 0.0 if acc is None else acc
+    shape = a.shape[:-1] + b.shape[1:]
+    return out[0, 0] if not shape else out.reshape(shape)
 
 
 def total(a: Any, axis: int | None = None) -> Any:

@@ -203,9 +203,9 @@ def transition_matrices(
     n = a.shape[0]
     a = xp.asarray(a)
     eye = np.eye(n)
-    ah = a * h
-    term = ah * (0.5 * h)
-    gamma = eye * h + term
+    ah = _times(a, h)
+    term = _times(ah, 0.5 * h)
+    gamma = _times(eye, h) + term
     limit = (rtol * h) * (rtol * h)
     converged: object = False
     for j in range(2, max_terms):
@@ -218,8 +218,24 @@ def transition_matrices(
             return eye + xp.dot(a, gamma), gamma
     if not xp.is_symbolic(converged):
         raise ValueError(f"transition_matrices: the series did not converge in {max_terms} terms (h = {h} s too large)")
-    gamma = xp.choose(converged, lambda: gamma, lambda: np.full((n, n), math.nan))
+    # not converged: NaN on Γ's diagonal (Γ_ii ≈ h > 0, so + 0.0 leaves it), which every x + Γ f then carries
+    failed = xp.choose(converged, lambda: 0.0, lambda: math.nan)
+    gamma = gamma.copy()
+    for i in range(n):
+        gamma[i, i] = gamma[i, i] + failed
     return eye + xp.dot(a, gamma), gamma
+
+
+def _times(m: np.ndarray, s: object) -> np.ndarray:
+    """m · s elementwise; traced, the entries that are the number 0 stay 0 (the Jacobian's empty blocks, which
+    :func:`backend.dot` then skips; numerically 0 · s = 0 for the finite s here)."""
+    if not xp.is_symbolic(m, s):
+        return m * s
+    out = np.asarray(m, dtype=object).copy()
+    for idx, v in np.ndenumerate(out):
+        if not (isinstance(v, float | int) and v == 0.0):
+            out[idx] = v * s
+    return out
 
 
 def _as_object_if(value: FloatArray, symbolic: bool) -> np.ndarray:
