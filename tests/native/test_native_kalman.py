@@ -86,7 +86,7 @@ def test_bounded_series_refuses_a_step_beyond_its_bound() -> None:
 
 def test_traced_series_takes_the_numbers_operations() -> None:
     """transition_matrices on CasADi symbols (A and h), evaluated at the numbers, gives the numeric path's bits
-    (both add the same terms: the symbols keep the sum once converged); beyond the bound it gives NaN."""
+    (both add the same terms: the symbols keep the sum once converged); beyond the bound Γ's diagonal is NaN."""
     import casadi as ca
 
     import biouuv.native.trace  # noqa: F401  (registers the symbols with the backend)
@@ -101,7 +101,10 @@ def test_traced_series_takes_the_numbers_operations() -> None:
         phi_n, gamma_n = transition_matrices(a, h)
         traced = np.array(f(a, h)).ravel()
         assert np.array_equal(traced, np.concatenate((phi_n.ravel(), gamma_n.ravel())))
-    assert np.isnan(np.array(f(a, 0.02))).all()
+    beyond = np.array(f(a, 0.02)).ravel()
+    gamma_beyond = beyond[144:].reshape(12, 12)
+    assert np.isnan(np.diag(gamma_beyond)).all()  # so every x + Γ f is NaN: the native step is discarded
+    assert np.isnan(gamma_beyond @ np.linspace(-1.0, 1.0, 12)).all()
 
 
 def test_unmodelled_load_scales_with_the_model_error() -> None:
