@@ -218,3 +218,33 @@ def test_structural_parameters_refused(
     assert f"parameter {name} = " in out and f"the native FMU was generated for {name} = " in out
     if built is not None:
         assert f"generated for {name} = {built}" in out
+
+
+def test_fmu_state_round_trip_keeps_the_latched_posterior(native_fmus: dict[str, Path], tmp_path: Path) -> None:
+    """The posterior the outputs latched is state: after serialising the FMU state and restoring it, stepping
+    on with the same inputs repeats the same bits (and a fresh instance at the same inputs does not, so the
+    restored state carried something)."""
+    kf = Slave(native_fmus["JointKalmanFilter"], tmp_path / "kf")
+
+    def advance(kf: Slave, k0: int, steps: int) -> np.ndarray:
+        rows = []
+        for k in range(k0, k0 + steps):
+            t = k * 1e-3
+            for i in range(4):
+                kf.set(f"q_meas[{i + 1}]", 0.2 * math.sin(6.0 * t + i))
+                kf.set(f"qd_meas[{i + 1}]", 1.2 * math.cos(6.0 * t + i))
+                kf.set(f"tau[{i + 1}]", 20.0 * math.sin(6.0 * t - i))
+            rows.append(kf.read())
+            kf.fmu.doStep(t, 1e-3)
+        return np.array(rows)
+
+    advance(kf, 0, 50)
+    saved = kf.fmu.serializeFMUstate(kf.fmu.getFMUstate())
+    first = advance(kf, 50, 30)
+    kf.fmu.setFMUstate(kf.fmu.deSerializeFMUstate(saved))
+    again = advance(kf, 50, 30)
+    kf.close()
+    assert np.array_equal(first, again)
+    fresh = Slave(native_fmus["JointKalmanFilter"], tmp_path / "fresh")
+    assert not np.array_equal(advance(fresh, 50, 30), first)
+    fresh.close()
