@@ -18,8 +18,9 @@ the C runtime (its sample is a result of ``step``, its mean and amplitude argume
 (a memo such as a cache) is not state. Every parameter is an argument, so a user can change any of them before
 initialisation, exactly as in the pythonfmu FMU; the derived quantities (the rigid coefficients, the strip
 integrals, the LQR gains) are recomputed from them inside the generated functions. Parameters a component lists
-in ``NATIVE_STRUCTURAL`` (a loop count, a switch to a model that is not traced) are taken at their default, and
-the native FMU refuses another value at initialisation.
+in ``NATIVE_STRUCTURAL`` (a loop count, a switch to a model that is not traced, the inputs of work done at build
+time) are taken at their default, and the native FMU refuses another value at initialisation; a vector whose
+elements are all listed (``JointKalmanFilter``'s tail parameters) reads as a float array.
 """
 
 from __future__ import annotations
