@@ -70,12 +70,13 @@ NATIVE_COMPONENTS = (
     "TorqueDisturbance",
     "SpineWaveLoads",
     "HydraulicActuator",
+    "JointKalmanFilter",
     *("VehicleBody", "PectoralFin", "DepthController", "LinearDivePlane", "PaperDivePlane"),  # NRL
     *("VcuuvHull", "HeadingController", "TurnMonitor"),  # the free-swimming vehicle
 )
 #: the C twin of components/counter_rng.py, shipped in sources/ by the FMUs with seeded draws
 COUNTER_RNG = Path(__file__).resolve().parents[2] / "components" / "counter_rng.h"
-NATIVE_FORMAT = 1  # bump when the generator's output changes
+NATIVE_FORMAT = 2  # bump when the generator's output changes
 STAMP_NAME = "resources/biouuv_native_build.json"
 CFLAGS = ["-std=c11", "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-Wall", "-Wno-unused-parameter"]
 
@@ -136,6 +137,7 @@ def _tables(
     structural: dict[str, float],
     draws: list[tuple[int, int]] = (),  # type: ignore[assignment]
     refusals: list[str] = (),  # type: ignore[assignment]
+    outputs_write_state: bool = False,
 ) -> str:
     """model_tables.h: the VARIABLES table and the generated functions' sizes, for biouuv_fmi2.c."""
     name = cls.__name__
@@ -198,6 +200,7 @@ def _tables(
         f"#define N_REFUSALS {len(refusals)}\n",
         f"#define MODEL_REFUSALS {name}_refusals\n" if refusals else "",
         _array("char *const", "REFUSAL_TEXT", [_c_string(m) for m in refusals]),
+        f"#define OUTPUTS_WRITE_STATE {int(outputs_write_state)}\n",
         "#endif\n",
     ]
     return "".join(lines)
@@ -237,10 +240,14 @@ def generate(component: Component, digest: str) -> Generated:
     step_args = [t, h, x, v, smean, samp] if trace.step_means else [t, h, x, v]
     x1, sample = trace.step(*step_args)
     u = ca.SX.sym("draws", sum(r.count for r in trace.draws))
-    y = trace.outputs(t, x, v, wmean, wamp, u)
+    if trace.outputs_write_state:  # x_out: the state compute_outputs leaves (it writes some of it)
+        y, x_out_value = trace.outputs(t, x, v, wmean, wamp, u)
+        x_out = [x_out_value]
+    else:
+        y, x_out = trace.outputs(t, x, v, wmean, wamp, u), []
     par = ca.vertcat(*[v[i] for i in fixed]) if fixed else ca.SX(0, 1)
     if fixed:
-        (x1, sample, y), symbols, parametric = ca.extract_parametric([x1, sample, y], par)
+        (x1, sample, y, *x_out), symbols, parametric = ca.extract_parametric([x1, sample, y, *x_out], par)
         d = ca.vertcat(*symbols) if symbols else ca.SX(0, 1)
         d_value = ca.vertcat(*parametric) if parametric else ca.SX(0, 1)
     else:
@@ -258,7 +265,11 @@ def generate(component: Component, digest: str) -> Generated:
     else:
         f_step = ca.Function(f"{name}_step", [t, h, x, v, d], [x1, sample], ["t", "h", "x", "v", "d"], ["x1", "sample"])
     f_out = ca.Function(
-        f"{name}_outputs", [t, x, v, d, wmean, wamp, u], [y], ["t", "x", "v", "d", "wmean", "wamp", "draws"], ["y"]
+        f"{name}_outputs",
+        [t, x, v, d, wmean, wamp, u],
+        [y, *x_out],
+        ["t", "x", "v", "d", "wmean", "wamp", "draws"],
+        ["y", *(["x_out"] if x_out else [])],
     )
     functions = {"init": f_init, "step": f_step, "outputs": f_out}
     if trace.step_means:  # the sample alone, from the step function's own graph (the same operations)
@@ -291,6 +302,7 @@ def generate(component: Component, digest: str) -> Generated:
         structural,
         [(r.stream, r.count) for r in trace.draws],
         [r.message for r in trace.refusals],
+        trace.outputs_write_state,
     )
     if trace.step_means:  # the runtime adds the sample (MODEL_SAMPLE) before the step reads the means
         tables = sources["model_tables.h"]

@@ -8,7 +8,9 @@ records the expressions the outputs receive. The physics runs unchanged on them 
 - ``init(v) -> (x0, window durations)``: the state after :meth:`~biouuv.slave.BiouuvSlave.setup`;
 - ``step(t, h, x, v) -> (x_next, window samples)``: :meth:`~biouuv.slave.BiouuvSlave.step` on the state ``x``;
 - ``outputs(t, x, v, window means, window amplitudes) -> y``: :meth:`~biouuv.slave.BiouuvSlave.compute_outputs`,
-  one entry per output variable in value-reference order.
+  one entry per output variable in value-reference order; if ``compute_outputs`` writes state attributes (the
+  Kalman filter's posterior, latched when its outputs are computed) also ``x_out``, the state after it, which
+  the runtime stores each time it computes the outputs (as the pythonfmu FMU keeps the attributes).
 
 The state is every attribute ``setup`` creates that is not in ``STATIC_ATTRIBUTES``: numbers and arrays are
 flattened into ``x`` (sorted by name); a :class:`~biouuv.components.tail.window.RunningWindow` is a primitive of
@@ -16,8 +18,9 @@ the C runtime (its sample is a result of ``step``, its mean and amplitude argume
 (a memo such as a cache) is not state. Every parameter is an argument, so a user can change any of them before
 initialisation, exactly as in the pythonfmu FMU; the derived quantities (the rigid coefficients, the strip
 integrals, the LQR gains) are recomputed from them inside the generated functions. Parameters a component lists
-in ``NATIVE_STRUCTURAL`` (a loop count, a switch to a model that is not traced) are taken at their default, and
-the native FMU refuses another value at initialisation.
+in ``NATIVE_STRUCTURAL`` (a loop count, a switch to a model that is not traced, the inputs of work done at build
+time) are taken at their default, and the native FMU refuses another value at initialisation; a vector whose
+elements are all listed (``JointKalmanFilter``'s tail parameters) reads as a float array.
 """
 
 from __future__ import annotations
@@ -228,6 +231,8 @@ class Trace:
     #: and ``sample(t, h, x, v)`` gives the sample alone (the runtime adds it first, then steps with the means)
     step_means: bool = False
     sample: ca.Function | None = None
+    #: ``outputs`` also returns the state (``x_out``): compute_outputs writes some of it (the runtime stores it)
+    outputs_write_state: bool = False
 
     @property
     def name(self) -> str:
@@ -291,9 +296,11 @@ class _Tracer:
                 return values[ref]
             start, stop = slices[name]
             names = [self.variables[r].name for r in range(start, stop)]
-            if all(n in structural for n in names):  # a structural vector: numbers, as the pythonfmu FMU has
+            if all(n in structural for n in names):  # a structural vector: its numbers
                 return np.array([structural[n] for n in names], dtype=float)
-            return np.array(values[start:stop], dtype=object)
+            return np.array(
+                [structural.get(n, values[r]) for n, r in zip(names, range(start, stop), strict=True)], dtype=object
+            )
 
         def set_(_self: Any, name: str, value: Any) -> None:
             ref = index.get(name)
@@ -460,11 +467,18 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     if missing:
         raise TraceError(f"{name}.compute_outputs does not set {', '.join(missing)}")
     y = [recorded[r] for r in refs]
+    # state that compute_outputs writes (a latched value, e.g. the Kalman filter's posterior): an output too
+    x_out = _sx(tracer.read_state(obj, slots))
+    writes_state = any(not ca.is_equal(x_out[i], x[i]) for i in range(nx))
     draws = list(_DRAWS)
     _DRAWS.clear()
     u = ca.vertcat(*[d.symbols for d in draws]) if draws else ca.SX(0, 1)
     f_out = ca.Function(
-        f"{name}_outputs", [t, x, v, wmean, wamp, u], [_sx(y)], ["t", "x", "v", "wmean", "wamp", "draws"], ["y"]
+        f"{name}_outputs",
+        [t, x, v, wmean, wamp, u],
+        [_sx(y), *([x_out] if writes_state else [])],
+        ["t", "x", "v", "wmean", "wamp", "draws"],
+        ["y", *(["x_out"] if writes_state else [])],
     )
     requests = None
     if draws:
@@ -497,4 +511,5 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
         refusal_check,
         step_means,
         sample_fn,
+        writes_state,
     )
