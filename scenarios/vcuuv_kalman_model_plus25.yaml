@@ -87,7 +87,7 @@ checks:
       (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.015 relative: |mean| + 4 sd
       of T/closed form - 1 over sensor seeds 1-8 (mean -5.82e-03, sd 2.07e-03; `biouuv sweep
       scenarios/vcuuv_kalman_model_plus25.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the +25 % model behind the filter
-      gives the thrust. Seed 1 (this run): -6.91e-03.
+      gives the thrust.
 plots:
   - title: Caudal joint angle - true, measured (quantised, noisy), estimated
     signals: ['plant.q[4]', 'sensor.q[4]', 'kf.q[4]']

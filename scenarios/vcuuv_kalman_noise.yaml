@@ -85,7 +85,7 @@ checks:
       (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0094 relative: |mean| + 4 sd
       of T/closed form - 1 over sensor seeds 1-8 (mean -1.30e-03, sd 2.02e-03; `biouuv sweep
       scenarios/vcuuv_kalman_noise.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the filtered noise
-      gives the thrust. Seed 1 (this run): -2.41e-03.
+      gives the thrust.
 plots:
   - title: Caudal joint angle - true, measured (quantised, noisy), estimated
     signals: ['plant.q[4]', 'sensor.q[4]', 'kf.q[4]']

@@ -89,7 +89,7 @@ checks:
       (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.011 relative: |mean| + 4 sd
       of T/closed form - 1 over sensor seeds 1-8 (mean -2.22e-03, sd 1.98e-03; `biouuv sweep
       scenarios/vcuuv_kalman_noise_disturbance.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the filtered noise and the disturbance
-      gives the thrust. Seed 1 (this run): -3.25e-03.
+      gives the thrust.
   - name: load_estimate_caudal
     signal: kf.tau_dist[4]
     reference: dist.tau_ext[4]

@@ -76,7 +76,7 @@ checks:
       (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0036 relative: |mean| + 4 sd
       of T/closed form - 1 over sensor seeds 1-8 (mean +7.50e-04, sd 7.02e-04; `biouuv sweep
       scenarios/vcuuv_noise.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the sensor noise
-      gives the thrust. Seed 1 (this run): +3.08e-04.
+      gives the thrust.
 plots:
   - title: Joint torques
     signals:

@@ -77,7 +77,7 @@ checks:
       (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0039 relative: |mean| + 4 sd
       of T/closed form - 1 over sensor seeds 1-8 (mean +1.04e-03, sd 6.95e-04; `biouuv sweep
       scenarios/vcuuv_noise_disturbance.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the sensor noise and the disturbance
-      gives the thrust. Seed 1 (this run): +6.34e-04.
+      gives the thrust.
 plots:
   - title: Joint torques
     signals:

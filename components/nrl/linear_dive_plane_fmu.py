@@ -15,7 +15,7 @@ matrix exponential of [[A, I], [0, 0]] h (cached per step size). Starts at the t
 
 Native twin: the vehicle parameters are structural (A, B, E and the trim at build time, as ``VehicleBody``), and
 Φ, Γ are scipy's for the default communication step (``DEFAULT_EXPERIMENT``, 0.01 s), computed at build time: the
-native FMU takes that step only (another gives a non-finite state, reported as a discarded step).
+native FMU takes that step only, to 1e-9 of it (another gives a non-finite state, reported as a discarded step).
 """
 
 from __future__ import annotations
@@ -68,10 +68,12 @@ class LinearDivePlane(BiouuvSlave):
             phi, gamma = self._transition(h)
             self.state_vector = xp.dot(phi, self.state_vector) + xp.dot(gamma, c)
             return
-        h0 = self.DEFAULT_EXPERIMENT[2]  # traced: scipy's Φ, Γ of the default step, another step refused (NaN)
+        # traced: scipy's Φ, Γ of the default step, another step refused (NaN). "The default step" to 1e-9 of it:
+        # an importer that counts time in integer nanoseconds (OSP libcosim) passes h = 0.01 + 1 ulp
+        h0 = self.DEFAULT_EXPERIMENT[2]
         phi, gamma = self._transition(h0)
         x1 = xp.dot(phi, self.state_vector) + xp.dot(gamma, c)
-        self.state_vector = xp.choose(h == h0, lambda: x1, lambda: x1 * np.nan)
+        self.state_vector = xp.choose(abs(h - h0) <= 1e-9 * h0, lambda: x1, lambda: x1 * np.nan)
 
     def compute_outputs(self, t: float) -> None:
         x, z, theta, u, w, q = (xp.scalar(v) for v in self.state_vector)

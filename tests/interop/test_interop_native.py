@@ -9,15 +9,18 @@ bites.
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from interop_helpers import LIBCOSIM_RUN, compare, finish, start_libcosim
-from support import SCENARIOS, run_cli
+from support import SCENARIOS, native_disagreements, run_cli
 
 from biouuv.cosim.recorder import read_results
 
@@ -78,22 +81,29 @@ def test_export_ssp_native_names_component_without_twin(native_fmus: dict[str, P
     assert not ssp.exists()
 
 
-def test_libcosim_runs_native_ssp_without_python(fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path) -> None:
-    """vcuuv_tracking (1 s) exported with --native: libcosim, with no Python package importable and no
+@pytest.mark.parametrize(
+    ("name", "stop", "signals", "bitwise"), [("vcuuv_tracking", "1", 49, True), ("nrl_depth_step", "10", 18, False)]
+)
+def test_libcosim_runs_native_ssp_without_python(
+    name: str, stop: str, signals: int, bitwise: bool, fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path
+) -> None:
+    """The scenario (shortened) exported with --native: libcosim, with no Python package importable and no
     LD_PRELOAD, runs it and agrees with our master's Jacobi run of the same archive on every recorded signal,
     and gives the same bits as libcosim running the pythonfmu archive (with its packages); the pythonfmu
-    archive fails under the native run's conditions."""
+    archive fails under the native run's conditions. nrl_depth_step: libcosim counts time in integer
+    nanoseconds, so LinearDivePlane sees h = 0.01 s + 1 ulp: the pythonfmu FMU discretises for that h, the
+    native one takes its Φ, Γ of 0.01 s (the same step to 1e-9): within issue 18's criterion, not the bits."""
     native_ssp, python_ssp = tmp_path / "native.ssp", tmp_path / "pythonfmu.ssp"
     for ssp, flags in ((native_ssp, ["--native"]), (python_ssp, [])):
-        scenario = str(SCENARIOS / "vcuuv_tracking.yaml")
-        r = run_cli("export-ssp", *flags, scenario, "-o", str(ssp), "--stop-time", "1")
+        scenario = str(SCENARIOS / f"{name}.yaml")
+        r = run_cli("export-ssp", *flags, scenario, "-o", str(ssp), "--stop-time", stop)
         assert r.returncode == 0, r.stdout + r.stderr
     ours = tmp_path / "ours"
     r = run_cli("run", str(native_ssp), "--algorithm", "jacobi", "--out", str(ours), "--no-plot", "--no-progress")
-    assert r.returncode in (0, 1), r.stdout + r.stderr  # 1: the mean-thrust check (from 3 s) has no sample at 1 s
-    header = (ours / "results.csv").read_text().split("\n", 1)[0].split(",")
+    assert r.returncode in (0, 1), r.stdout + r.stderr  # 1: a check whose window lies beyond the shortened stop
+    header = next(csv.reader(io.StringIO((ours / "results.csv").read_text())))
     record = [c for c in header if c != "time"]
-    assert len(record) == 49
+    assert len(record) == signals
 
     theirs = tmp_path / "libcosim.csv"
     lc = libcosim_blocked(native_ssp, theirs, record, tmp_path)
@@ -108,7 +118,12 @@ def test_libcosim_runs_native_ssp_without_python(fmu_dir: Path, native_fmus: dic
     finish(start_libcosim(python_ssp, python_run, record))
     a, b = read_results(theirs), read_results(python_run)
     assert sorted(a) == sorted(b)
-    assert not [k for k in a if not np.array_equal(a[k], b[k])], "native and pythonfmu differ in libcosim"
+    if bitwise:
+        assert not [k for k in a if not np.array_equal(a[k], b[k])], "native and pythonfmu differ in libcosim"
+    else:
+        columns = sorted(k for k in a if k != "time")
+        stack = lambda d: np.column_stack([d[k] for k in columns])  # noqa: E731
+        assert not native_disagreements(columns, stack(b), stack(a)), "native and pythonfmu differ in libcosim"
 
     failed = libcosim_blocked(python_ssp, tmp_path / "py.csv", record, tmp_path)
     assert failed.returncode != 0, "the pythonfmu archive ran with its Python packages blocked"
