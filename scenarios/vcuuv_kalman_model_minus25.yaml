@@ -85,7 +85,7 @@ checks:
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
       (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.012 relative: |mean| + 4 sd
-      of T/closed form - 1 over sensor seeds 1-8 (mean -3.18e-03, sd 1.98e-03; `biouuv sweep
+      of T/closed form - 1 over sensor seeds 1-8 (mean -3.17e-03, sd 1.98e-03; re-measured with the native twins, `biouuv sweep --native
       scenarios/vcuuv_kalman_model_minus25.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the -25 % model behind the filter
       gives the thrust.
 plots:

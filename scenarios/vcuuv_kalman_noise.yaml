@@ -79,11 +79,11 @@ checks:
   - name: mean_thrust
     signal: hydro.mean_thrust
     after: 3.0
-    mean_between: [27.03059, 27.54359]
+    mean_between: [27.02786, 27.54632]
     description: >-
       Lighthill's closed form of the reference trajectory, T = 1/2 m(L) <h_t^2 - U^2 h_x^2> = 27.28709 N
-      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0094 relative: |mean| + 4 sd
-      of T/closed form - 1 over sensor seeds 1-8 (mean -1.30e-03, sd 2.02e-03; `biouuv sweep
+      (components/tail/elongated_body.py, tools/tail_closed_form.py), within 0.0095 relative: |mean| + 4 sd
+      of T/closed form - 1 over sensor seeds 1-8 (mean -1.32e-03, sd 2.04e-03; re-measured with the native twins, `biouuv sweep --native
       scenarios/vcuuv_kalman_noise.yaml --param sensor.seed=1:8:8`), the spread that the tracking error from the filtered noise
       gives the thrust.
 plots:
