@@ -49,6 +49,28 @@ def run_both_flavours(path: Path, stop: float, fmu_dir: Path, tmp: Path) -> tupl
     return header, a, b
 
 
+def refused_at_initialisation(
+    fmu_path: Path, tmp: Path, name: str, strings: dict[str, str], reals: dict[str, float]
+) -> None:
+    """Instantiate the FMU ``name`` (logging on), set ``strings`` and ``reals`` in initialisation mode and require
+    ``fmi2ExitInitializationMode`` to fail (its log, on stdout, says why: the callers read it with capsys)."""
+    md = read_model_description(str(fmu_path))
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=extract(str(fmu_path), str(tmp)), modelIdentifier=name, instanceName="x"
+    )
+    fmu.instantiate(loggingOn=True)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    for var, text in strings.items():
+        fmu.setString([refs[var]], [text])
+    for var, value in reals.items():
+        fmu.setReal([refs[var]], [value])
+    with pytest.raises(FMICallException):
+        fmu.exitInitializationMode()
+    fmu.freeInstance()
+
+
 class Slave:
     """One FMU instance driven directly through fmpy (no master)."""
 

@@ -25,7 +25,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from support import SCENARIOS, native_disagreements
-from test_native_fmus import run_both_flavours
+from test_native_fmus import refused_at_initialisation, run_both_flavours
 
 STOP = 10.0
 
@@ -64,33 +64,17 @@ def test_nrl_mean_sampling_loop_native_equals_pythonfmu(
     assert moving, "the scenario moved nothing: the comparison would say nothing"
 
 
-def _refused(fmu_path: Path, tmp: Path, name: str, strings: dict[str, str], reals: dict[str, float]) -> None:
-    md = read_model_description(str(fmu_path))
-    refs = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(
-        guid=md.guid, unzipDirectory=extract(str(fmu_path), str(tmp)), modelIdentifier=name, instanceName="x"
-    )
-    fmu.instantiate(loggingOn=True)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    for var, text in strings.items():
-        fmu.setString([refs[var]], [text])
-    for var, value in reals.items():
-        fmu.setReal([refs[var]], [value])
-    with pytest.raises(FMICallException):
-        fmu.exitInitializationMode()
-    fmu.freeInstance()
-
-
 def test_structural_nrl_parameters_refused(
     native_fmus: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """What the native twins compute at build time (the parameter set, the vehicle parameters) is refused at
     initialisation with a message naming the parameter and the value it was generated for."""
-    _refused(native_fmus["VehicleBody"], tmp_path / "a", "VehicleBody", {"parameter_set": "estimated"}, {})
+    refused_at_initialisation(
+        native_fmus["VehicleBody"], tmp_path / "a", "VehicleBody", {"parameter_set": "estimated"}, {}
+    )
     out = capsys.readouterr().out
     assert "parameter parameter_set = 'estimated': the native FMU was generated for parameter_set = 'identified'" in out
-    _refused(native_fmus["VehicleBody"], tmp_path / "b", "VehicleBody", {}, {"rho": 1025.0})
+    refused_at_initialisation(native_fmus["VehicleBody"], tmp_path / "b", "VehicleBody", {}, {"rho": 1025.0})
     assert "parameter rho = 1025: the native FMU was generated for rho = 1000 only" in capsys.readouterr().out
 
 
@@ -118,7 +102,9 @@ def test_string_choices_and_lateral_refusal(
     fmu.exitInitializationMode()
     fmu.terminate()
     fmu.freeInstance()
-    _refused(native_fmus["VehicleBody"], tmp_path / "c", "VehicleBody", {"mode": "dive_plane"}, {"v0": 0.1})
+    refused_at_initialisation(
+        native_fmus["VehicleBody"], tmp_path / "c", "VehicleBody", {"mode": "dive_plane"}, {"v0": 0.1}
+    )
     assert "VehicleBody: mode dive_plane has no lateral states: v0 must be 0 (got 0.10000000000000001)" in (
         capsys.readouterr().out
     )
@@ -129,7 +115,9 @@ def test_refusals_name_their_reason(
 ) -> None:
     """A parameter combination both flavours refuse: the native FMU names the parameter and its value (as the
     pythonfmu FMU's setup does), not just "no valid initial state"; an accepted combination still initialises."""
-    _refused(native_fmus["VehicleBody"], tmp_path / "a", "VehicleBody", {"mode": "dive_plane"}, {"psi0": -0.25})
+    refused_at_initialisation(
+        native_fmus["VehicleBody"], tmp_path / "a", "VehicleBody", {"mode": "dive_plane"}, {"psi0": -0.25}
+    )
     out = capsys.readouterr().out
     assert "mode dive_plane has no lateral states: psi0 must be 0 (got -0.25)" in out
     assert "no valid initial state" not in out
@@ -139,7 +127,9 @@ def test_refusals_name_their_reason(
         ("DepthController", {"delta_init": 0.95, "delta_max": 0.9}, "delta_init is above delta_max (got 0.94"),
         ("DepthController", {"delta0": -0.5}, "delta0 is outside [0, 1] (got -0.5)"),
     ):
-        _refused(native_fmus[name], tmp_path / name / reason[:12], name, {}, reals)  # the native twin, then
+        refused_at_initialisation(
+            native_fmus[name], tmp_path / name / reason[:12], name, {}, reals
+        )  # the native twin, then
         out = capsys.readouterr().out
         assert f"{name}: {reason}" in out, out
         assert python_refuses(name, reals) is not None, reals

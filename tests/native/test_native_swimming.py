@@ -20,11 +20,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 from support import SCENARIOS
-from test_native_fmus import relative_errors, run_both_flavours
+from test_native_fmus import refused_at_initialisation, relative_errors, run_both_flavours
 
 CRITERION = 1e-10
 #: the parameters that stay free, at values other than their defaults (hull, controller, heading law, monitor)
@@ -74,30 +71,16 @@ def test_turn_with_non_default_free_parameters(fmu_dir: Path, native_fmus: dict[
     assert a[0, header.index("hull.u")] == pytest.approx(1.0)
 
 
-def _refused(fmu_path: Path, tmp: Path, name: str, reals: dict[str, float]) -> None:
-    md = read_model_description(str(fmu_path))
-    refs = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(
-        guid=md.guid, unzipDirectory=extract(str(fmu_path), str(tmp)), modelIdentifier=name, instanceName="x"
-    )
-    fmu.instantiate(loggingOn=True)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    for var, value in reals.items():
-        fmu.setReal([refs[var]], [value])
-    with pytest.raises(FMICallException):
-        fmu.exitInitializationMode()
-    fmu.freeInstance()
-
-
 def test_structural_swimming_parameters_refused(
     native_fmus: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """What the twins evaluate at build time (the hull's geometry and mass, the heading law's gain design) is
     refused at initialisation by name, with the value the FMU was generated for."""
-    _refused(native_fmus["VcuuvHull"], tmp_path / "a", "VcuuvHull", {"mass": 100.0})
+    refused_at_initialisation(native_fmus["VcuuvHull"], tmp_path / "a", "VcuuvHull", {}, {"mass": 100.0})
     out = capsys.readouterr().out
     assert "parameter mass = 100: the native FMU was generated for mass =" in out
-    _refused(native_fmus["HeadingController"], tmp_path / "b", "HeadingController", {"design_speed": 0.5})
+    refused_at_initialisation(
+        native_fmus["HeadingController"], tmp_path / "b", "HeadingController", {}, {"design_speed": 0.5}
+    )
     out = capsys.readouterr().out
     assert "parameter design_speed = 0.5: the native FMU was generated for design_speed = 1.12" in out
