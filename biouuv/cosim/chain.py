@@ -97,7 +97,7 @@ def _eligible(node: Node) -> bool:
         type(inst) is FmuInstance
         and inst.description.fmi_major == 2
         and inst.raw_step() is not None
-        and node.buffer is not None
+        and isinstance(node.buffer, ctypes.Array)  # the loop's ctypes buffer (not a test's list)
         and node.rate == 1
         and not node.slow_inputs
         and not node.slow_getters
