@@ -12,9 +12,12 @@ turning them into a summary and an exit code is :mod:`biouuv.cosim.failure`'s jo
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Callable, Sequence
 from functools import partial
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from biouuv.cosim.algorithms import ALGORITHMS, Algorithm
 from biouuv.cosim.failure import NonFiniteOutputError
@@ -89,7 +92,12 @@ class Execution:
         values = self.values
         step = self.algorithm.step
         solve = self.algorithm.solve_loops if self.algorithm.loop_nodes else None
-        n_outputs = self.layout.n_outputs  # values[:n_outputs] are all finite iff their sum is
+        n_outputs = self.layout.n_outputs
+        # values[:n_outputs] are the outputs: checked finite after every step, in numpy on the loop's ctypes
+        # buffer (1.8 µs for 150 outputs against 3.5 µs for the sum of their list), else by their sum (finite iff
+        # every one is, or it overflowed: then the look finds nothing)
+        outputs = np.ctypeslib.as_array(values)[:n_outputs] if isinstance(values, ctypes.Array) else None
+        isfinite = np.isfinite
         act = partial(_call_due, self.manipulators)  # manipulators first: what they change at t is recorded at t
         observe = partial(_call_due, self.observers)
         next_act = act(0, start)
@@ -100,9 +108,13 @@ class Execution:
             request = step(n, start + n * h, values)
             if solve is not None:
                 request = solve(values, start + (n + 1) * h) or request
-            total = sum(values[:n_outputs])
-            if total - total != 0.0:
-                self._stop_on_nonfinite(start + (n + 1) * h)
+            if outputs is not None:
+                if not isfinite(outputs).all():
+                    self._stop_on_nonfinite(start + (n + 1) * h)
+            else:
+                total = sum(values[:n_outputs])
+                if total - total != 0.0:
+                    self._stop_on_nonfinite(start + (n + 1) * h)
             done = self.steps_done = n + 1
             if request is not None:  # an FMU asked to end here: the point is complete, record it and stop
                 self.termination = request

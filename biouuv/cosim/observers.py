@@ -17,6 +17,7 @@ applied). :meth:`Scheduled.close` ends the run for it, whatever happened.
 
 from __future__ import annotations
 
+import ctypes
 import math
 import sys
 import time
@@ -89,8 +90,15 @@ class ResultsObserver(Observer):
         self.texts = [(column, instance, var) for column, _, instance, var in slow if var.type in TEXT_TYPES]
         self.every = every
         self.n_steps = n_steps
-        # the row in one C call (itemgetter returns a scalar for one slot: numpy broadcasts it into the row)
-        self.row: Callable[[Any], Any] = itemgetter(*slots) if slots else (lambda values: ())
+        # the row in one call: numpy's gather from the loop's ctypes buffer (0.7 µs for 49 slots against 5.3 µs
+        # for an itemgetter's tuple of floats copied into the block); a plain list (tests): the itemgetter (it
+        # returns a scalar for one slot: numpy broadcasts it into the row)
+        self.row: Callable[[Any], Any]
+        if slots and isinstance(values, ctypes.Array):
+            view, where = np.ctypeslib.as_array(values), np.array(slots, dtype=np.intp)
+            self.row = lambda _values: view[where]
+        else:
+            self.row = itemgetter(*slots) if slots else (lambda values: ())
 
     def _read_slow(self) -> None:
         numbers = self._numbers
