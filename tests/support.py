@@ -164,3 +164,9 @@ def native_disagreements(header: list[str], a: np.ndarray, b: np.ndarray) -> lis
         if not error <= limit:
             failures.append(f"{column}: {error:.3g}")
     return failures
+
+
+def columns_differing(header: list[str], a: np.ndarray, b: np.ndarray) -> list[str]:
+    """The columns where the rows ``a`` and ``b`` are not equal as numbers (the twins' "same bits" check; a zero's
+    sign is not compared)."""
+    return [name for name, column in zip(header, (a != b).T, strict=True) if column.any()]

@@ -379,6 +379,19 @@ class _Tracer:
         return out
 
 
+def _read_windows_as(obj: Any, windows: list[Any], mean: Any, amp: Any) -> None:
+    """Make each of ``obj``'s running windows report the symbols ``mean``/``amp`` (one entry per window element,
+    in the order of ``windows``) as its mean and amplitude: the runtime passes the windows' values there."""
+    offset = 0
+    for w in windows:
+        win = getattr(obj, w.name)
+        means = np.array([mean[offset + i] for i in range(w.width)], dtype=object)
+        amps = np.array([amp[offset + i] for i in range(w.width)], dtype=object)
+        win.mean = lambda means=means: means  # type: ignore[method-assign]
+        win.amplitude = lambda amps=amps: amps  # type: ignore[method-assign]
+        offset += w.width
+
+
 def trace_component(cls: type[BiouuvSlave]) -> Trace:
     """Trace ``cls`` into its init/step/outputs CasADi functions (see the module docstring)."""
     tracer = _Tracer(cls)
@@ -405,14 +418,7 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     samp = ca.SX.sym("samp", width)
     obj, _, _ = tracer.setup(v)
     tracer.load_state(obj, slots, x)
-    offset = 0
-    for w in windows:
-        win = getattr(obj, w.name)
-        mean = np.array([smean[offset + i] for i in range(w.width)], dtype=object)
-        amp = np.array([samp[offset + i] for i in range(w.width)], dtype=object)
-        win.mean = lambda mean=mean: mean  # type: ignore[method-assign]
-        win.amplitude = lambda amp=amp: amp  # type: ignore[method-assign]
-        offset += w.width
+    _read_windows_as(obj, windows, smean, samp)
     try:
         obj.step(t, h)
     except Exception as exc:
@@ -450,14 +456,7 @@ def trace_component(cls: type[BiouuvSlave]) -> Trace:
     wamp = ca.SX.sym("wamp", width)
     obj, recorded, _ = tracer.setup(v)
     tracer.load_state(obj, slots, x)
-    offset = 0
-    for w in windows:
-        win = getattr(obj, w.name)
-        mean = np.array([wmean[offset + i] for i in range(w.width)], dtype=object)
-        amp = np.array([wamp[offset + i] for i in range(w.width)], dtype=object)
-        win.mean = lambda mean=mean: mean  # type: ignore[method-assign]
-        win.amplitude = lambda amp=amp: amp  # type: ignore[method-assign]
-        offset += w.width
+    _read_windows_as(obj, windows, wmean, wamp)
     try:
         obj.compute_outputs(t)
     except Exception as exc:

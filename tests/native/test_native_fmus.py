@@ -21,14 +21,17 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
-from support import NATIVE_CRITERION, SCENARIOS, read_results_table, relative_errors, run_cli
+from support import (
+    SCENARIOS,
+    columns_differing,
+    native_disagreements,
+    read_results_table,
+    run_cli,
+)
 
 from biouuv.cosim.engine import RunOptions, run_scenario
 from biouuv.native.build import NATIVE_COMPONENTS
 from biouuv.scenario import load_scenario
-
-CRITERION = NATIVE_CRITERION
-read_results = read_results_table
 
 
 def run_both_flavours(path: Path, stop: float, fmu_dir: Path, tmp: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
@@ -43,7 +46,7 @@ def run_both_flavours(path: Path, stop: float, fmu_dir: Path, tmp: Path) -> tupl
         result = run_scenario(scenario, options)
         assert result.summary["time_reached"] == pytest.approx(stop), result.summary.get("error")
         assert not result.summary.get("error"), result.summary["error"]
-        results[flavour] = read_results(out / "results.csv")
+        results[flavour] = read_results_table(out / "results.csv")
     (header, a), (header_native, b) = results["pythonfmu"], results["native"]
     assert header == header_native and a.shape == b.shape
     return header, a, b
@@ -153,10 +156,8 @@ def test_scenario_native_equals_pythonfmu(
     """The scenario in both flavours: every recorded signal agrees (to the bit; at least to 1e-10)."""
     head_py, py, c = run_both_flavours(SCENARIOS / f"{name}.yaml", stop, fmu_dir, tmp_path)
     assert py.shape[0] == round(stop / 1e-3) + 1
-    worst = relative_errors(py, c).max(axis=0)
-    assert worst.max() <= CRITERION, {h: w for h, w in zip(head_py, worst, strict=True) if w > CRITERION}
-    differing = [h for h, column in zip(head_py, (py != c).T, strict=True) if column.any()]
-    assert not differing, f"native and pythonfmu differ in the last bits of {differing}"
+    assert not native_disagreements(head_py, py, c)
+    assert not columns_differing(head_py, py, c), "native and pythonfmu differ in the last bits"
 
 
 def test_plant_alone_native_equals_pythonfmu(fmu_dir: Path, native_fmus: dict[str, Path], tmp_path: Path) -> None:

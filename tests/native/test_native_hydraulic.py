@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from support import SCENARIOS
-from test_native_fmus import CRITERION, Slave, relative_errors, run_both_flavours
+from support import SCENARIOS, columns_differing, native_disagreements
+from test_native_fmus import Slave, run_both_flavours
 
 from biouuv.components.tail.hydraulics import MAX_TRACED_SUBSTEPS, HydraulicDesign
 
@@ -58,10 +58,8 @@ def test_hydraulic_scenario_native_equals_pythonfmu(
     stop = 1.0
     header, py, c = run_both_flavours(SCENARIOS / "vcuuv_hydraulic.yaml", stop, fmu_dir, tmp_path)
     assert py.shape[0] == round(stop / 1e-3) + 1
-    worst = relative_errors(py, c).max(axis=0)
-    assert worst.max() <= CRITERION, {h: w for h, w in zip(header, worst, strict=True) if w > CRITERION}
-    differing = [h for h, column in zip(header, (py != c).T, strict=True) if column.any()]
-    assert not differing, f"native and pythonfmu differ in the last bits of {differing}"
+    assert not native_disagreements(header, py, c)
+    assert not columns_differing(header, py, c), "native and pythonfmu differ in the last bits"
 
 
 def test_changed_parameters_agree_and_size_the_actuator(

@@ -22,8 +22,8 @@ import scipy.linalg
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
-from support import SCENARIOS
-from test_native_fmus import Slave, relative_errors, run_both_flavours
+from support import SCENARIOS, columns_differing, native_disagreements
+from test_native_fmus import Slave, run_both_flavours
 
 from biouuv.components.tail.kalman import (
     TRANSITION_TERMS,
@@ -37,7 +37,6 @@ from biouuv.components.tail.model import TailModel
 from biouuv.components.tail.parameters import DEFAULT_TAIL
 from biouuv.components.tail.trajectory import DEFAULT_TRAJECTORY
 
-CRITERION = 1e-10
 U = 8.0 * 0.3048  # the scenarios' 8 ft/s [m/s]
 STOP = 0.4
 KALMAN_SCENARIOS = [
@@ -139,10 +138,8 @@ def test_kalman_scenario_native_equals_pythonfmu(
     """The kalman scenario in both flavours to 0.4 s: every recorded signal agrees to the criterion and to the bit."""
     header, py, c = run_both_flavours(SCENARIOS / f"{name}.yaml", STOP, fmu_dir, tmp_path)
     assert py.shape[0] == round(STOP / 1e-3) + 1
-    worst = relative_errors(py, c).max(axis=0)
-    assert worst.max() <= CRITERION, {h: w for h, w in zip(header, worst, strict=True) if w > CRITERION}
-    differing = [h for h, column in zip(header, (py != c).T, strict=True) if column.any()]
-    assert not differing, f"native and pythonfmu differ in the last bits of {differing}"
+    assert not native_disagreements(header, py, c)
+    assert not columns_differing(header, py, c), "native and pythonfmu differ in the last bits"
     moving = [h for h, column in zip(header, py.T, strict=True) if h.startswith("kf.") and np.ptp(column) > 0.0]
     assert len(moving) >= 20, "the filter's outputs did not move: the comparison would say nothing"
 

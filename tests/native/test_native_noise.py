@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
-from support import SCENARIOS
-from test_native_fmus import CRITERION, Slave, relative_errors, run_both_flavours
+from support import SCENARIOS, columns_differing, native_disagreements
+from test_native_fmus import Slave, run_both_flavours
 
 
 def test_traced_rint_is_half_even_to_the_bit() -> None:
@@ -170,7 +170,5 @@ def test_scenario_native_equals_pythonfmu(
     """The scenario in both flavours: every recorded signal within the issue's criterion, and the same bits."""
     head_py, py, c = run_both_flavours(SCENARIOS / f"{name}.yaml", stop, fmu_dir, tmp_path)
     assert py.shape[0] == round(stop / 1e-3) + 1
-    worst = relative_errors(py, c).max(axis=0)
-    assert worst.max() <= CRITERION, {h: w for h, w in zip(head_py, worst, strict=True) if w > CRITERION}
-    differing = [h for h, column in zip(head_py, (py != c).T, strict=True) if column.any()]
-    assert not differing, f"native and pythonfmu differ in the last bits of {differing}"
+    assert not native_disagreements(head_py, py, c)
+    assert not columns_differing(head_py, py, c), "native and pythonfmu differ in the last bits"

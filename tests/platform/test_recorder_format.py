@@ -54,7 +54,8 @@ def test_any_finite_row(values: np.ndarray) -> None:
 
 
 def test_spelling() -> None:
-    """The spelling the README documents (a lock update that changes it shows up here)."""
+    """Regression guard of the spelling the README documents, beside the exactness tests above (a lock update of
+    orjson that changes it shows up here)."""
     row = np.array([1.0, -0.0, 0.5, 1e-6, 2.5e-05, 1e-4, 1e16, 123456789.0, 5e-324])
     assert format_numbers(row) == b"1.0,-0.0,0.5,1e-6,0.000025,0.0001,1e+16,123456789.0,5e-324"
 
